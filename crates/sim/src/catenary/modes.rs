@@ -1,0 +1,385 @@
+//! The catenary's natural modes from the sine-series energies.
+//!
+//! Each wire's displacement is a sine series of M terms (A.9). The kinetic
+//! energy (A.15) gives a diagonal mass matrix `diag(ρL/2)`; the potential
+//! energy (A.43) of tension, bending, droppers and towers gives the
+//! stiffness matrix `K`. The generalised eigenproblem `K Γ = ω² M Γ` is
+//! solved as the symmetric problem `M^{-1/2} K M^{-1/2}` (NOTES.md: A.54 and
+//! A.59 as printed are wrong; this is the form derived from the energies).
+//! Mode shapes are mass-normalised (ΓᵀMΓ = 1, so every modal mass is 1 kg
+//! in these units), and each kept mode's contact-wire shape is tabulated
+//! for the integrator (see [`ShapeTable`]).
+
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SymmetricEigen};
+use serde::Serialize;
+
+use super::geometry::Catenary;
+use crate::error::{invalid, SimError};
+use crate::spec::ModeSelection;
+
+/// The contact-wire shapes φ_i(x) of the kept modes on a uniform grid, with
+/// their slopes, for cubic Hermite interpolation.
+///
+/// The grid has 32·M cells (64 points per wavelength of the shortest sine
+/// term), so the interpolation error is below (2π/64)⁴/384 ≈ 2.4·10⁻⁷ of a
+/// mode's amplitude; evaluating all N modes at a point costs 4N
+/// multiply-adds, whatever M is.
+#[derive(Debug, Clone)]
+pub struct ShapeTable {
+    modes: usize,
+    cells: usize,
+    step: f64,
+    /// Row j: φ_0..φ_{N-1} at x_j, then h·φ'_0..h·φ'_{N-1}.
+    data: Vec<f64>,
+}
+
+impl ShapeTable {
+    /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
+    #[inline]
+    pub fn eval(&self, x: f64, out: &mut [f64]) {
+        let n = self.modes;
+        let u = x / self.step;
+        let j = (u.floor().max(0.0) as usize).min(self.cells - 1);
+        let s = u - j as f64;
+        let s2 = s * s;
+        let s3 = s2 * s;
+        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+        let h10 = s3 - 2.0 * s2 + s;
+        let h01 = -2.0 * s3 + 3.0 * s2;
+        let h11 = s3 - s2;
+        let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
+        let (p0, rest) = row.split_at(n);
+        let (d0, rest) = rest.split_at(n);
+        let (p1, d1) = rest.split_at(n);
+        for i in 0..n {
+            out[i] = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
+        }
+    }
+
+    /// Grid spacing, m.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+}
+
+/// The natural modes of a catenary, ready for simulation.
+#[derive(Debug, Clone)]
+pub struct Modes {
+    /// The catenary they belong to.
+    pub catenary: Catenary,
+    /// Natural frequencies of the kept modes, rad/s, ascending.
+    pub omega: Vec<f64>,
+    /// Natural frequencies of all 2M modes, rad/s, ascending.
+    pub all_omega: Vec<f64>,
+    /// Mass-normalised amplitudes of the kept modes: column i is
+    /// [A_i1..A_iM, B_i1..B_iM] (messenger terms, then contact-wire terms).
+    pub amplitudes: DMatrix<f64>,
+    /// Static modal displacements under the sag load (zero without sag).
+    pub sag_displacement: Vec<f64>,
+    /// The gravity-like load per unit wire mass that gives the requested sag, m/s².
+    pub sag_load: f64,
+    table: ShapeTable,
+    stiffness: Cholesky<f64, Dyn>,
+}
+
+/// Iteration cap for the symmetric eigen-solver (it has none by default).
+const EIGEN_MAX_ITERATIONS: usize = 100_000;
+
+fn sines(m_terms: usize, length: f64, x: f64) -> Vec<f64> {
+    (1..=m_terms)
+        .map(|m| (m as f64 * std::f64::consts::PI * x / length).sin())
+        .collect()
+}
+
+/// Builds the 2M × 2M stiffness matrix of A.43 and the diagonal of the mass matrix.
+pub fn energy_matrices(cat: &Catenary) -> (DMatrix<f64>, DVector<f64>) {
+    use std::f64::consts::PI;
+    let m_terms = cat.sine_terms;
+    let l = cat.length;
+    let mut k = DMatrix::<f64>::zeros(2 * m_terms, 2 * m_terms);
+    let mut mass = DVector::<f64>::zeros(2 * m_terms);
+    for (w, wire) in [cat.messenger, cat.contact_wire].iter().enumerate() {
+        for m in 1..=m_terms {
+            let mf = m as f64;
+            let idx = w * m_terms + m - 1;
+            k[(idx, idx)] = wire.tension * PI * PI * mf * mf / (2.0 * l)
+                + wire.bending_stiffness * PI.powi(4) * mf.powi(4) / (2.0 * l.powi(3));
+            mass[idx] = wire.density * l / 2.0;
+        }
+    }
+    for d in &cat.droppers {
+        let s = sines(m_terms, l, d.position);
+        for m in 0..m_terms {
+            for r in 0..m_terms {
+                let v = d.stiffness * s[m] * s[r];
+                k[(m, r)] += v;
+                k[(m_terms + m, m_terms + r)] += v;
+                k[(m, m_terms + r)] -= v;
+                k[(m_terms + m, r)] -= v;
+            }
+        }
+    }
+    for t in &cat.towers {
+        let s = sines(m_terms, l, t.position);
+        for m in 0..m_terms {
+            for r in 0..m_terms {
+                k[(m, r)] += t.stiffness * s[m] * s[r];
+            }
+        }
+    }
+    (k, mass)
+}
+
+impl Modes {
+    /// Solves the eigenproblem, selects the kept modes, tabulates their
+    /// shapes and computes the sag state.
+    pub fn compute(cat: &Catenary) -> Result<Self, SimError> {
+        let m_terms = cat.sine_terms;
+        let l = cat.length;
+        let (k, mass) = energy_matrices(cat);
+        let inv_sqrt: DVector<f64> = mass.map(|m| 1.0 / m.sqrt());
+        let mut kt = k.clone();
+        for i in 0..2 * m_terms {
+            for j in 0..2 * m_terms {
+                kt[(i, j)] *= inv_sqrt[i] * inv_sqrt[j];
+            }
+        }
+        let eig = SymmetricEigen::try_new(kt, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or_else(
+            || SimError::Numerical("the catenary eigenproblem did not converge".into()),
+        )?;
+        let mut order: Vec<usize> = (0..2 * m_terms).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        if eig.eigenvalues.iter().any(|v| !v.is_finite()) || eig.eigenvalues[order[0]] <= 0.0 {
+            return Err(SimError::Numerical(
+                "the catenary stiffness matrix is not positive definite".into(),
+            ));
+        }
+        let all_omega: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i].sqrt()).collect();
+        let kept = match cat.modes {
+            ModeSelection::LowerHalf => m_terms,
+            ModeSelection::All => 2 * m_terms,
+            ModeSelection::MaxFrequencyHz(hz) => {
+                let n = all_omega
+                    .iter()
+                    .take_while(|w| **w <= 2.0 * std::f64::consts::PI * hz)
+                    .count();
+                if n == 0 {
+                    return Err(invalid(
+                        "catenary.modes.max_frequency_hz",
+                        format!(
+                            "keeps no mode: the lowest natural frequency is {:.4} Hz, got {hz}",
+                            all_omega[0] / (2.0 * std::f64::consts::PI)
+                        ),
+                    ));
+                }
+                n
+            }
+        };
+        let mut amplitudes = DMatrix::<f64>::zeros(2 * m_terms, kept);
+        for (col, &i) in order.iter().take(kept).enumerate() {
+            let v = eig.eigenvectors.column(i);
+            // Sign convention: the largest contact-wire term positive.
+            let mut best = 0.0f64;
+            for r in 0..m_terms {
+                let a = v[m_terms + r];
+                if a.abs() > best.abs() {
+                    best = a;
+                }
+            }
+            let sign = if best < 0.0 { -1.0 } else { 1.0 };
+            for r in 0..2 * m_terms {
+                amplitudes[(r, col)] = sign * v[r] * inv_sqrt[r];
+            }
+        }
+        let omega = all_omega[..kept].to_vec();
+        let table = build_table(&amplitudes, m_terms, l);
+        let stiffness = Cholesky::new(k).ok_or_else(|| {
+            SimError::Numerical("the catenary stiffness matrix is not positive definite".into())
+        })?;
+        let mut modes = Modes {
+            catenary: cat.clone(),
+            omega,
+            all_omega,
+            amplitudes,
+            sag_displacement: vec![0.0; kept],
+            sag_load: 0.0,
+            table,
+            stiffness,
+        };
+        modes.set_sag(cat.sag);
+        Ok(modes)
+    }
+
+    fn set_sag(&mut self, sag: f64) {
+        use std::f64::consts::PI;
+        let m_terms = self.catenary.sine_terms;
+        let l = self.catenary.length;
+        let (ra, rb) = (self.catenary.messenger.density, self.catenary.contact_wire.density);
+        // Modal force of a unit downward load per unit mass: −∫ρφ dx.
+        let unit: Vec<f64> = (0..self.n_modes())
+            .map(|i| {
+                let q: f64 = (1..=m_terms)
+                    .filter(|m| m % 2 == 1)
+                    .map(|m| {
+                        let integral = 2.0 * l / (m as f64 * PI);
+                        (ra * self.amplitudes[(m - 1, i)] + rb * self.amplitudes[(m_terms + m - 1, i)])
+                            * integral
+                    })
+                    .sum();
+                -q / (self.omega[i] * self.omega[i])
+            })
+            .collect();
+        let mut phi = vec![0.0; self.n_modes()];
+        let mut deepest = 0.0f64;
+        for j in 0..=self.table.cells {
+            self.table.eval(j as f64 * self.table.step, &mut phi);
+            let y: f64 = phi.iter().zip(&unit).map(|(p, z)| p * z).sum();
+            deepest = deepest.max(-y);
+        }
+        let scale = if sag > 0.0 && deepest > 0.0 {
+            sag / deepest
+        } else {
+            0.0
+        };
+        self.sag_load = scale;
+        self.sag_displacement = unit.iter().map(|z| z * scale).collect();
+    }
+
+    /// Number of kept modes N.
+    pub fn n_modes(&self) -> usize {
+        self.omega.len()
+    }
+
+    /// The tabulated contact-wire shapes.
+    pub fn table(&self) -> &ShapeTable {
+        &self.table
+    }
+
+    /// Contact-wire displacement at `x` for modal displacements `z`, by
+    /// direct summation of the sine series (exact; not for the hot loop), m.
+    pub fn contact_wire_displacement(&self, z: &[f64], x: f64) -> f64 {
+        self.wire_displacement(z, x, self.catenary.sine_terms)
+    }
+
+    /// Messenger displacement at `x` for modal displacements `z`, m.
+    pub fn messenger_displacement(&self, z: &[f64], x: f64) -> f64 {
+        self.wire_displacement(z, x, 0)
+    }
+
+    fn wire_displacement(&self, z: &[f64], x: f64, offset: usize) -> f64 {
+        let m_terms = self.catenary.sine_terms;
+        let s = sines(m_terms, self.catenary.length, x);
+        let mut y = 0.0;
+        for (i, zi) in z.iter().enumerate() {
+            let phi: f64 = (0..m_terms)
+                .map(|m| self.amplitudes[(offset + m, i)] * s[m])
+                .sum();
+            y += zi * phi;
+        }
+        y
+    }
+
+    /// Static stiffness of the contact wire to a point load at `x`, N/m,
+    /// from the full 2M-term stiffness matrix (all modes: a static solution).
+    /// Infinite at the fixed ends.
+    pub fn static_stiffness(&self, x: f64) -> f64 {
+        let m_terms = self.catenary.sine_terms;
+        let s = sines(m_terms, self.catenary.length, x);
+        let mut f = DVector::<f64>::zeros(2 * m_terms);
+        for m in 0..m_terms {
+            f[m_terms + m] = s[m];
+        }
+        let g = self.stiffness.solve(&f);
+        let y: f64 = (0..m_terms).map(|m| g[m_terms + m] * s[m]).sum();
+        if y > 0.0 {
+            1.0 / y
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Mean of the static stiffness over `[from, to]` sampled at `points`
+    /// evenly spaced interior points (midpoint rule), N/m.
+    pub fn mean_static_stiffness(&self, from: f64, to: f64, points: usize) -> f64 {
+        let n = points.max(1);
+        (0..n)
+            .map(|i| self.static_stiffness(from + (i as f64 + 0.5) / n as f64 * (to - from)))
+            .sum::<f64>()
+            / n as f64
+    }
+
+    /// Per kept mode: frequency (Hz) and modal mass (kg) for the shape scaled
+    /// to a largest displacement of 1 m on either wire.
+    pub fn report(&self) -> Vec<ModeInfo> {
+        let m_terms = self.catenary.sine_terms;
+        let l = self.catenary.length;
+        let points = 16 * m_terms + 1;
+        let grid: Vec<Vec<f64>> = (0..=points)
+            .map(|j| sines(m_terms, l, j as f64 * l / points as f64))
+            .collect();
+        (0..self.n_modes())
+            .map(|i| {
+                let mut peak = 0.0f64;
+                let mut contact_peak = 0.0f64;
+                for s in &grid {
+                    let a: f64 = (0..m_terms).map(|m| self.amplitudes[(m, i)] * s[m]).sum();
+                    let b: f64 = (0..m_terms)
+                        .map(|m| self.amplitudes[(m_terms + m, i)] * s[m])
+                        .sum();
+                    peak = peak.max(a.abs()).max(b.abs());
+                    contact_peak = contact_peak.max(b.abs());
+                }
+                ModeInfo {
+                    index: i + 1,
+                    frequency_hz: self.omega[i] / (2.0 * std::f64::consts::PI),
+                    modal_mass: 1.0 / (peak * peak),
+                    contact_wire_share: contact_peak / peak,
+                }
+            })
+            .collect()
+    }
+}
+
+/// One mode as reported to the user.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModeInfo {
+    /// Mode number, 1-based.
+    pub index: usize,
+    /// Natural frequency, Hz.
+    pub frequency_hz: f64,
+    /// Modal mass for the shape scaled to a largest displacement of 1 m, kg.
+    pub modal_mass: f64,
+    /// Largest contact-wire displacement over the largest displacement of either wire.
+    pub contact_wire_share: f64,
+}
+
+fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeTable {
+    use std::f64::consts::PI;
+    let n = amplitudes.ncols();
+    let cells = 32 * m_terms.max(4);
+    let step = length / cells as f64;
+    let b = amplitudes.rows(m_terms, m_terms);
+    let mut sin_grid = DMatrix::<f64>::zeros(cells + 1, m_terms);
+    let mut cos_grid = DMatrix::<f64>::zeros(cells + 1, m_terms);
+    for j in 0..=cells {
+        let x = j as f64 * step;
+        for m in 1..=m_terms {
+            let k = m as f64 * PI / length;
+            sin_grid[(j, m - 1)] = (k * x).sin();
+            cos_grid[(j, m - 1)] = k * step * (k * x).cos();
+        }
+    }
+    let values = &sin_grid * b;
+    let slopes = &cos_grid * b;
+    let mut data = Vec::with_capacity((cells + 1) * 2 * n);
+    for j in 0..=cells {
+        data.extend(values.row(j).iter());
+        data.extend(slopes.row(j).iter());
+    }
+    ShapeTable {
+        modes: n,
+        cells,
+        step,
+        data,
+    }
+}

@@ -1,0 +1,1 @@
+//! The pantograph as a linear system (state-space model, poles, frequency response).

@@ -1,0 +1,394 @@
+//! The user's description of a system, as read from JSON.
+//!
+//! These structs are the file format: every field is documented with its
+//! unit (SI throughout, except `speed_kmh`, whose unit is in its name),
+//! unknown fields are rejected, and optional fields have the defaults named
+//! in their documentation. Nothing here is checked beyond its JSON type:
+//! the rules live in one place, when the model is built
+//! ([`crate::Catenary::from_spec`], [`crate::Pantograph::from_spec`],
+//! [`crate::System::from_spec`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{invalid, SimError};
+
+/// A whole system: one catenary, one or more pantographs, and the run settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemSpec {
+    /// Optional name, echoed in reports.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The overhead line.
+    pub catenary: CatenarySpec,
+    /// The pantographs running under it (at least one), all at the same speed.
+    pub pantographs: Vec<PantographSpec>,
+    /// Train speed, km/h.
+    pub speed_kmh: f64,
+    /// Run length, s. Default 3.0.
+    #[serde(default = "default_duration")]
+    pub duration: f64,
+    /// RK4 time step, s. Default 0.001.
+    #[serde(default = "default_time_step")]
+    pub time_step: f64,
+    /// Evaluation window of the contact-force metrics.
+    #[serde(default)]
+    pub window: WindowSpec,
+}
+
+fn default_duration() -> f64 {
+    3.0
+}
+fn default_time_step() -> f64 {
+    1e-3
+}
+
+/// The part of each pantograph's run over which its metrics are taken.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowSpec {
+    /// Start, s after the pantograph reaches the catenary. Default 0.5 (the
+    /// thesis discards the transient at the fixed end).
+    #[serde(default = "default_window_start")]
+    pub start: f64,
+    /// End, s after the pantograph reaches the catenary; `null` (default) means
+    /// until the run ends or the pantograph leaves the catenary.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end: Option<f64>,
+}
+
+fn default_window_start() -> f64 {
+    0.5
+}
+
+impl Default for WindowSpec {
+    fn default() -> Self {
+        WindowSpec {
+            start: default_window_start(),
+            end: None,
+        }
+    }
+}
+
+/// One wire (messenger or contact wire).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireSpec {
+    /// Tension, N.
+    pub tension: f64,
+    /// Linear density, kg/m.
+    pub density: f64,
+    /// Bending stiffness EI, N·m². Default 0.
+    #[serde(default)]
+    pub bending_stiffness: f64,
+}
+
+/// A point spring: a dropper (messenger to contact wire) or a tower
+/// (messenger to ground).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpringSpec {
+    /// Position along the catenary from its left end, m.
+    pub position: f64,
+    /// Stiffness, N/m.
+    pub stiffness: f64,
+}
+
+/// Where the droppers sit within each dropper spacing of a [`LayoutSpec`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DropperPlacement {
+    /// At (k + ½)·span/n from the span's start (the thesis's tables).
+    #[default]
+    Centred,
+    /// At k·span/n, k = 0..n-1: the first dropper of each span at its tower.
+    AtSpacingStart,
+}
+
+/// The common layout: `spans` equal spans over the whole length, towers at
+/// the interior span ends (the catenary's ends are fixed), and
+/// `droppers_per_span` equally spaced droppers in each span.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayoutSpec {
+    /// Number of equal spans.
+    pub spans: usize,
+    /// Droppers in each span.
+    pub droppers_per_span: usize,
+    /// Stiffness of every dropper, N/m.
+    pub dropper_stiffness: f64,
+    /// Stiffness of every tower, N/m.
+    pub tower_stiffness: f64,
+    /// Dropper placement within its spacing. Default `centred`.
+    #[serde(default)]
+    pub dropper_placement: DropperPlacement,
+}
+
+/// Which of the 2M modes of the sine-series model are simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ModeSelection {
+    /// The lowest M of the 2M modes (the thesis: the upper half are artefacts
+    /// of the truncated series). The default.
+    #[default]
+    LowerHalf,
+    /// All 2M modes.
+    All,
+    /// Every mode up to this natural frequency, Hz.
+    MaxFrequencyHz(f64),
+}
+
+/// A simple catenary: messenger, contact wire, droppers and towers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CatenarySpec {
+    /// Optional name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Total length L, m (both wires fixed at 0 and L).
+    pub length: f64,
+    /// The upper wire (wire A of the thesis).
+    pub messenger: WireSpec,
+    /// The lower wire (wire B), the one the pantographs touch.
+    pub contact_wire: WireSpec,
+    /// A generated layout of towers and droppers; combined with the explicit
+    /// lists below. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layout: Option<LayoutSpec>,
+    /// Droppers at explicit positions. Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub droppers: Vec<PointSpringSpec>,
+    /// Towers at explicit positions. Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub towers: Vec<PointSpringSpec>,
+    /// Number of sine terms M per wire (the model has 2M degrees of freedom).
+    pub sine_terms: usize,
+    /// Modes kept for the simulation. Default `lower_half`.
+    #[serde(default)]
+    pub modes: ModeSelection,
+    /// Modal damping ratio ξ of every mode (mass-proportional damping). Default 0.02 (Table 3.2).
+    #[serde(default = "default_damping_ratio")]
+    pub damping_ratio: f64,
+    /// Largest static sag of the contact wire under its gravity load, m.
+    /// Default 0 (no sag).
+    #[serde(default)]
+    pub sag: f64,
+}
+
+fn default_damping_ratio() -> f64 {
+    0.02
+}
+
+/// Head–frame travel limits (Appendix B's stops), as limits on y_head − y_frame
+/// measured from the static position, m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopsSpec {
+    /// Lowest relative displacement (< 0), m.
+    pub lower: f64,
+    /// Highest relative displacement (> 0), m.
+    pub upper: f64,
+}
+
+/// The air-cylinder suspension: a spring from the frame in series with a
+/// damper to ground (Fig. 2.5). It adds one state, the spring–damper joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeriesSuspensionSpec {
+    /// Series spring, N/m.
+    pub stiffness: f64,
+    /// Series damper, N·s/m.
+    pub damping: f64,
+}
+
+/// Frame-actuated full-state feedback,
+/// F_act = −(c1·y_head + c2·ẏ_head + c3·y_frame + c4·ẏ_frame), on the frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackSpec {
+    /// Gain on head displacement, N/m.
+    #[serde(default)]
+    pub c1: f64,
+    /// Gain on head velocity, N·s/m.
+    #[serde(default)]
+    pub c2: f64,
+    /// Gain on frame displacement, N/m.
+    #[serde(default)]
+    pub c3: f64,
+    /// Gain on frame velocity, N·s/m.
+    #[serde(default)]
+    pub c4: f64,
+}
+
+/// A two-mass pantograph (Appendix B).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PantographSpec {
+    /// Optional name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Head mass M_h, kg.
+    pub head_mass: f64,
+    /// Frame mass M_f, kg.
+    pub frame_mass: f64,
+    /// Shoe (contact strip) stiffness K_s, N/m.
+    pub shoe_stiffness: f64,
+    /// Head spring K_h between head and frame, N/m.
+    pub head_stiffness: f64,
+    /// Head damper B_h between head and frame, N·s/m. Default 0.
+    #[serde(default)]
+    pub head_damping: f64,
+    /// Frame spring K_f to ground, N/m. Default 0.
+    #[serde(default)]
+    pub frame_stiffness: f64,
+    /// Frame damper B_f to ground, N·s/m. Default 0.
+    #[serde(default)]
+    pub frame_damping: f64,
+    /// Static uplift force F_0 on the frame, N.
+    pub uplift_force: f64,
+    /// Extra head–frame damping acting only while the head moves down
+    /// relative to the frame (away from the wire), N·s/m. Default 0.
+    #[serde(default)]
+    pub head_one_way_damping: f64,
+    /// Extra frame-to-ground damping acting only while the frame moves down, N·s/m. Default 0.
+    #[serde(default)]
+    pub frame_one_way_damping: f64,
+    /// Head–frame stops. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stops: Option<StopsSpec>,
+    /// Air-cylinder (series spring–damper) suspension. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series_suspension: Option<SeriesSuspensionSpec>,
+    /// Active frame actuator. Default none (passive).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<FeedbackSpec>,
+    /// Position along the catenary at t = 0, m. Default 0. A negative value
+    /// puts the pantograph behind the catenary's start: it takes no part
+    /// until it reaches it.
+    #[serde(default)]
+    pub start_position: f64,
+}
+
+impl SystemSpec {
+    /// Parses a system description from JSON text.
+    pub fn from_json(text: &str) -> Result<Self, SimError> {
+        Ok(serde_json::from_str(text)?)
+    }
+}
+
+impl PantographSpec {
+    /// Parses a pantograph description from JSON text.
+    pub fn from_json(text: &str) -> Result<Self, SimError> {
+        Ok(serde_json::from_str(text)?)
+    }
+}
+
+impl CatenarySpec {
+    /// Parses a catenary description from JSON text.
+    pub fn from_json(text: &str) -> Result<Self, SimError> {
+        Ok(serde_json::from_str(text)?)
+    }
+}
+
+/// Sets the value at `path` inside a JSON description, e.g.
+/// `pantographs[0].head_damping` or `catenary.sag`. Objects along the path
+/// are created when missing (so an optional block such as
+/// `pantographs[0].series_suspension.damping` can be set); array indices
+/// must exist. This is how studies and optimisations name their parameters.
+pub fn set_path(
+    root: &mut serde_json::Value,
+    path: &str,
+    value: serde_json::Value,
+) -> Result<(), SimError> {
+    let bad = |rule: &str| invalid(path, rule.to_string());
+    let mut node = root;
+    let mut parts = path.split('.').peekable();
+    if path.is_empty() {
+        return Err(bad("empty parameter path"));
+    }
+    while let Some(part) = parts.next() {
+        let (key, indices) = split_indices(part).ok_or_else(|| bad("malformed path segment"))?;
+        if !key.is_empty() {
+            if node.is_null() {
+                *node = serde_json::Value::Object(Default::default());
+            }
+            let obj = node
+                .as_object_mut()
+                .ok_or_else(|| bad(&format!("`{key}` is not inside an object")))?;
+            let last = parts.peek().is_none() && indices.is_empty();
+            if last {
+                obj.insert(key.to_string(), value);
+                return Ok(());
+            }
+            node = obj.entry(key.to_string()).or_insert(serde_json::Value::Null);
+        }
+        for (n, idx) in indices.iter().enumerate() {
+            let arr = node
+                .as_array_mut()
+                .ok_or_else(|| bad(&format!("`{key}` is not an array")))?;
+            let len = arr.len();
+            let slot = arr
+                .get_mut(*idx)
+                .ok_or_else(|| bad(&format!("index {idx} out of range (length {len})")))?;
+            if parts.peek().is_none() && n + 1 == indices.len() {
+                *slot = value;
+                return Ok(());
+            }
+            node = slot;
+        }
+    }
+    Err(bad("path does not name a value"))
+}
+
+/// Reads the number at `path` (same syntax as [`set_path`]), if present.
+pub fn get_path<'a>(root: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
+    let mut node = root;
+    for part in path.split('.') {
+        let (key, indices) = split_indices(part)?;
+        if !key.is_empty() {
+            node = node.get(key)?;
+        }
+        for idx in indices {
+            node = node.get(idx)?;
+        }
+    }
+    Some(node)
+}
+
+fn split_indices(part: &str) -> Option<(&str, Vec<usize>)> {
+    let key_end = part.find('[').unwrap_or(part.len());
+    let key = &part[..key_end];
+    let mut rest = &part[key_end..];
+    let mut indices = Vec::new();
+    while !rest.is_empty() {
+        let close = rest.find(']')?;
+        if !rest.starts_with('[') {
+            return None;
+        }
+        indices.push(rest[1..close].trim().parse().ok()?);
+        rest = &rest[close + 1..];
+    }
+    Some((key, indices))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn set_and_get_paths() {
+        let mut v = json!({"pantographs": [{"head_mass": 9.1}], "catenary": {"sag": 0.0}});
+        set_path(&mut v, "pantographs[0].head_mass", json!(7.0)).unwrap();
+        set_path(&mut v, "catenary.sag", json!(0.08)).unwrap();
+        set_path(&mut v, "pantographs[0].series_suspension.damping", json!(250.0)).unwrap();
+        assert_eq!(get_path(&v, "pantographs[0].head_mass"), Some(&json!(7.0)));
+        assert_eq!(get_path(&v, "catenary.sag"), Some(&json!(0.08)));
+        assert_eq!(
+            get_path(&v, "pantographs[0].series_suspension.damping"),
+            Some(&json!(250.0))
+        );
+        assert!(set_path(&mut v, "pantographs[3].head_mass", json!(1.0)).is_err());
+        assert!(set_path(&mut v, "catenary.sag.x", json!(1.0)).is_err());
+    }
+}
