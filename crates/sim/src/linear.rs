@@ -1,1 +1,19 @@
-//! The pantograph as a linear system (state-space model, poles, frequency response).
+//! The pantograph as a linear system: state-space model, poles and
+//! frequency response (thesis Section 2.3, `pancat freq`).
+//!
+//! [`LinearModel`] is the single source of the pantograph's *linear*
+//! dynamics in pancat: the frequency-response tool and the LQR design both
+//! start from it. It linearises the equations of [`crate::pantograph`]
+//! about the static equilibrium:
+//!
+//! * the uplift force F_0 is a constant and drops out of the perturbation
+//!   equations;
+//! * the stops and the one-way dampers are non-linear and are **left out**
+//!   (a linear model sees only the two-way dampers B_h, B_f);
+//! * the shoe spring K_s is taken as always in contact (no loss of contact).
+//!
+//! Units: SI throughout (m, N, kg, s); frequencies in Hz where the name says so.
+
+mod model;
+
+pub use model::{effective_stiffness, LinearModel};
