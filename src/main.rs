@@ -1,1 +1,265 @@
-fn main() {}
+//! `pancat`: the command line. It parses arguments once, loads files, calls
+//! one of the library crates and prints or writes what it returns.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use pancat_sim::{Catenary, CatenarySpec, Modes, RunOptions, SystemSpec};
+
+mod cli;
+
+/// Pantograph–catenary dynamics after the 1984 MIT thesis: simulate, analyse,
+/// design controllers, optimise and reproduce the thesis's studies.
+#[derive(Debug, Parser)]
+#[command(name = "pancat", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a time simulation of a system file and print its metrics.
+    Simulate(SimulateArgs),
+    /// List a catenary's natural frequencies and modal masses.
+    Modes(ModesArgs),
+    /// Print the static stiffness of the contact wire along the catenary.
+    Stiffness(StiffnessArgs),
+    /// Frequency response and poles of the linear pantograph.
+    Freq(cli::freq::Args),
+    /// Design LQR and structured feedback gains, or solve a Riccati equation.
+    Lqr(cli::lqr::Args),
+    /// Search pantograph parameters for the least contact-force variation.
+    Optimize(cli::optimize::Args),
+    /// Run studies (one file or all) and write their results.
+    Run(cli::studies::RunArgs),
+    /// List the studies.
+    List(cli::studies::ListArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct SimulateArgs {
+    /// System description (JSON).
+    system: PathBuf,
+    /// Train speed, km/h (overrides the file's `speed_kmh`).
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Print the metrics as one JSON object (SI units).
+    #[arg(long)]
+    json: bool,
+    /// Write the time histories at the contact points to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    history: Option<PathBuf>,
+    /// Record every k-th step in the history.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    history_every: usize,
+    /// Rerun at 2M sine terms and at dt/2 and report the change in ΔF.
+    #[arg(long)]
+    convergence: bool,
+}
+
+#[derive(Debug, clap::Args)]
+struct ModesArgs {
+    /// Catenary or system description (JSON).
+    file: PathBuf,
+    /// Print as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+struct StiffnessArgs {
+    /// Catenary or system description (JSON).
+    file: PathBuf,
+    /// Number of positions along the catenary.
+    #[arg(long, default_value_t = 50)]
+    points: usize,
+    /// Print as CSV (position m, stiffness N/m).
+    #[arg(long)]
+    csv: bool,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = dispatch(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Simulate(a) => simulate(a),
+        Command::Modes(a) => modes(a),
+        Command::Stiffness(a) => stiffness(a),
+        Command::Freq(a) => cli::freq::run(a),
+        Command::Lqr(a) => cli::lqr::run(a),
+        Command::Optimize(a) => cli::optimize::run(a),
+        Command::Run(a) => cli::studies::run(a),
+        Command::List(a) => cli::studies::list(a),
+    }
+}
+
+/// Reads a file to a string, naming it in the error.
+pub(crate) fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// Reads and parses a system file; errors name the file.
+pub(crate) fn load_system(path: &Path) -> Result<SystemSpec> {
+    SystemSpec::from_json(&read(path)?).with_context(|| format!("{}", path.display()))
+}
+
+/// A catenary from a catenary file or from a system file's `catenary`.
+fn load_catenary(path: &Path) -> Result<Catenary> {
+    let text = read(path)?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    let (spec, field) = if value.get("catenary").is_some() {
+        (SystemSpec::from_json(&text).map(|s| s.catenary), "catenary")
+    } else {
+        (CatenarySpec::from_json(&text), "")
+    };
+    let spec = spec.with_context(|| format!("{}", path.display()))?;
+    Catenary::from_spec(&spec, field).with_context(|| format!("{}", path.display()))
+}
+
+fn simulate(a: SimulateArgs) -> Result<()> {
+    let mut spec = load_system(&a.system)?;
+    if let Some(v) = a.speed {
+        spec.speed_kmh = v;
+    }
+    let ctx = || format!("{}", a.system.display());
+    if a.convergence {
+        let c = pancat_sim::convergence(&spec).with_context(ctx)?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&c)?);
+        } else {
+            println!("{:<28}{:>14}{:>14}{:>14}", "pantograph", "ΔF base (N)", "2M (N)", "dt/2 (N)");
+            for i in 0..c.delta_f.len() {
+                println!(
+                    "{:<28}{:>14.2}{:>14.2}{:>14.2}",
+                    format!("pantographs[{i}]"),
+                    c.delta_f[i],
+                    c.delta_f_double_terms[i],
+                    c.delta_f_half_step[i]
+                );
+                println!(
+                    "  change: {:+.2}% with M = {}, {:+.3}% with dt = {:e} s",
+                    100.0 * (c.delta_f_double_terms[i] / c.delta_f[i] - 1.0),
+                    2 * c.base.0,
+                    100.0 * (c.delta_f_half_step[i] / c.delta_f[i] - 1.0),
+                    c.base.1 / 2.0
+                );
+            }
+        }
+        return Ok(());
+    }
+    let sys = pancat_sim::System::from_spec(&spec).with_context(ctx)?;
+    let opts = RunOptions {
+        history_every: a.history.as_ref().map(|_| a.history_every.max(1)),
+        ..Default::default()
+    };
+    let report = pancat_sim::simulate(&sys, &opts).with_context(ctx)?;
+    if let (Some(path), Some(h)) = (&a.history, &report.history) {
+        cli::write_atomic(path, h.to_csv().as_bytes())?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "{} at {:.1} km/h: {} steps of {} s, {} modes, status: {}",
+        report.system,
+        report.speed_kmh,
+        report.steps,
+        sys.time_step,
+        report.modes,
+        match &report.status {
+            pancat_sim::RunStatus::Completed => "completed".to_string(),
+            pancat_sim::RunStatus::NonFinite { time, quantity } =>
+                format!("stopped at {time} s: {quantity} became non-finite"),
+        }
+    );
+    for m in &report.pantographs {
+        println!("\n{} (window {:.3}–{:.3} s)", m.pantograph, m.window.0, m.window.1);
+        println!("  contact force variation ΔF   {:10.2} N", m.delta_f);
+        println!("  min / max contact force      {:10.2} / {:.2} N", m.min_force, m.max_force);
+        println!("  mean / std contact force     {:10.2} / {:.2} N", m.mean_force, m.std_force);
+        println!(
+            "  largest wire uplift          {:10.4} m at t = {:.3} s, x = {:.2} m",
+            m.peak_uplift.displacement, m.peak_uplift.time, m.peak_uplift.position
+        );
+        let s = &m.separations;
+        println!(
+            "  losses of contact            {:10} (total {:.4} s, longest {:.4} s; <5 ms: {}, 5–20 ms: {}, >20 ms: {})",
+            s.count,
+            s.total_time,
+            s.longest,
+            s.by_duration.under_5ms,
+            s.by_duration.from_5_to_20ms,
+            s.by_duration.over_20ms
+        );
+        if let Some((lo, hi)) = m.actuator_force {
+            println!("  actuator force min / max     {lo:10.2} / {hi:.2} N");
+        }
+    }
+    Ok(())
+}
+
+fn modes(a: ModesArgs) -> Result<()> {
+    let cat = load_catenary(&a.file)?;
+    let modes = Modes::compute(&cat).with_context(|| format!("{}", a.file.display()))?;
+    let info = modes.report();
+    if a.json {
+        let out = serde_json::json!({
+            "wave_speed": cat.wave_speed(),
+            "sine_terms": cat.sine_terms,
+            "modes": info,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!(
+        "{} kept modes of {} (M = {}); wave speed sqrt(ΣT/Σρ) = {:.2} m/s ({:.1} km/h)",
+        info.len(),
+        2 * cat.sine_terms,
+        cat.sine_terms,
+        cat.wave_speed(),
+        3.6 * cat.wave_speed()
+    );
+    println!("{:>5}{:>14}{:>18}{:>16}", "mode", "freq (Hz)", "modal mass (kg)", "contact share");
+    for m in info {
+        println!(
+            "{:>5}{:>14.4}{:>18.3}{:>16.3}",
+            m.index, m.frequency_hz, m.modal_mass, m.contact_wire_share
+        );
+    }
+    println!("(modal mass for the shape scaled to a largest displacement of 1 m on either wire)");
+    Ok(())
+}
+
+fn stiffness(a: StiffnessArgs) -> Result<()> {
+    let cat = load_catenary(&a.file)?;
+    let modes = Modes::compute(&cat).with_context(|| format!("{}", a.file.display()))?;
+    let n = a.points.max(1);
+    if a.csv {
+        println!("x,stiffness");
+    } else {
+        println!("{:>10}{:>18}", "x (m)", "stiffness (N/m)");
+    }
+    for i in 0..n {
+        let x = (i as f64 + 0.5) / n as f64 * cat.length;
+        let k = modes.static_stiffness(x);
+        if a.csv {
+            println!("{x},{k}");
+        } else {
+            println!("{x:>10.2}{k:>18.1}");
+        }
+    }
+    Ok(())
+}

@@ -1,10 +1,19 @@
-//! `pancat studies` (being written).
+//! `pancat run` and `pancat list` (being written).
 
-/// Arguments of `pancat studies`.
+/// Arguments of `pancat run`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct RunArgs {}
 
-/// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`pancat studies` is not implemented yet")
+/// Arguments of `pancat list`.
+#[derive(Debug, clap::Args)]
+pub struct ListArgs {}
+
+/// Runs studies.
+pub fn run(_args: RunArgs) -> anyhow::Result<()> {
+    anyhow::bail!("`pancat run` is not implemented yet")
+}
+
+/// Lists studies.
+pub fn list(_args: ListArgs) -> anyhow::Result<()> {
+    anyhow::bail!("`pancat list` is not implemented yet")
 }

@@ -31,6 +31,9 @@ pub enum SimError {
         /// What limits it (the fastest mode, or a pantograph's contact spring).
         cause: String,
     },
+    /// A run would need more memory than allowed.
+    #[error("resource limit: {0}")]
+    Resource(String),
     /// A numerical building block (eigen-solver, factorisation) failed.
     #[error("numerical failure: {0}")]
     Numerical(String),

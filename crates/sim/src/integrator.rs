@@ -1,1 +1,82 @@
-//! (being written)
+//! Classical fixed-step RK4.
+//!
+//! [`Rk4`] holds only scratch space, sized once for a [`System`]; it steps a
+//! plain state vector in place and never allocates. One step costs four
+//! right-hand-side evaluations, each O(N) per pantograph (see
+//! [`System::derivatives`]), plus O(state) vector updates: linear in the
+//! number of modes.
+//!
+//! Discrete events are handled at step boundaries: the head–frame stops
+//! engage and release there ([`crate::pantograph::Pantograph::update_stops`]);
+//! the contact law is continuous and is evaluated inside every stage (see
+//! [`crate::contact`] for why that is accurate enough).
+
+use crate::pantograph::{Stop, PANTOGRAPH_STATES};
+use crate::system::System;
+
+/// Scratch space for RK4 on one system.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    stage: Vec<f64>,
+    phi: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Allocates scratch for `system`.
+    pub fn new(system: &System) -> Self {
+        let n = system.state_len();
+        Rk4 {
+            k1: vec![0.0; n],
+            k2: vec![0.0; n],
+            k3: vec![0.0; n],
+            k4: vec![0.0; n],
+            stage: vec![0.0; n],
+            phi: vec![0.0; system.n_modes()],
+        }
+    }
+
+    /// Advances `y` from time `t` by `dt`, with the stop states `stops`
+    /// (updated at the end of the step).
+    pub fn step(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
+        let h2 = 0.5 * dt;
+        sys.derivatives(t, y, stops, &mut self.k1, &mut self.phi);
+        axpy(&mut self.stage, y, h2, &self.k1);
+        sys.derivatives(t + h2, &self.stage, stops, &mut self.k2, &mut self.phi);
+        axpy(&mut self.stage, y, h2, &self.k2);
+        sys.derivatives(t + h2, &self.stage, stops, &mut self.k3, &mut self.phi);
+        axpy(&mut self.stage, y, dt, &self.k3);
+        sys.derivatives(t + dt, &self.stage, stops, &mut self.k4, &mut self.phi);
+        let h6 = dt / 6.0;
+        for i in 0..y.len() {
+            y[i] += h6 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+        self.update_stops(sys, t + dt, y, stops);
+    }
+
+    fn update_stops(&mut self, sys: &System, t: f64, y: &mut [f64], stops: &mut [Stop]) {
+        let n = sys.n_modes();
+        for (p, pant) in sys.pantographs.iter().enumerate() {
+            if pant.stops.is_none() {
+                continue;
+            }
+            let Some((_, compression)) = sys.contact(p, t, y, &mut self.phi) else {
+                continue;
+            };
+            let off = 2 * n + PANTOGRAPH_STATES * p;
+            let force = crate::contact::contact_force(compression);
+            stops[p] = pant.update_stops(&mut y[off..off + PANTOGRAPH_STATES], force, stops[p]);
+        }
+    }
+}
+
+/// out = y + a·k
+#[inline]
+fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
+    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
+        *o = yi + a * ki;
+    }
+}

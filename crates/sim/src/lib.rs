@@ -33,5 +33,8 @@ pub mod trace;
 
 pub use catenary::{Catenary, ModeInfo, Modes};
 pub use error::SimError;
+pub use metrics::{ContactMetrics, SeparationClasses};
 pub use pantograph::Pantograph;
+pub use run::{convergence, simulate, RunOptions, RunReport, RunStatus};
 pub use spec::{CatenarySpec, PantographSpec, SystemSpec};
+pub use system::System;

@@ -1,1 +1,244 @@
-//! (being written)
+//! Contact-force metrics, accumulated on the fly while a run steps.
+//!
+//! [`ContactMonitor`] takes one sample per step and per pantograph and keeps
+//! running statistics, so a run needs no history to report ΔF, the
+//! force statistics, the largest wire uplift and the losses of contact.
+//! Separation start and end times are located between samples by linear
+//! interpolation of the shoe compression; durations are classified as Peters
+//! does (Section 1.2.1): < 5 ms harmless, 5–20 ms damaging, > 20 ms power lost.
+
+use serde::{Deserialize, Serialize};
+
+/// Separations counted by duration (Peters' classes).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SeparationClasses {
+    /// Shorter than 5 ms.
+    pub under_5ms: usize,
+    /// From 5 ms to 20 ms.
+    pub from_5_to_20ms: usize,
+    /// Longer than 20 ms.
+    pub over_20ms: usize,
+}
+
+/// Losses of contact in the window.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Separations {
+    /// Number of separations.
+    pub count: usize,
+    /// Total time out of contact, s.
+    pub total_time: f64,
+    /// Longest separation, s.
+    pub longest: f64,
+    /// Counts by duration.
+    pub by_duration: SeparationClasses,
+}
+
+/// The largest upward displacement of the contact wire at the contact point.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PeakUplift {
+    /// When, s.
+    pub time: f64,
+    /// Where along the catenary, m.
+    pub position: f64,
+    /// How much, m.
+    pub displacement: f64,
+}
+
+/// What a run reports for one pantograph, over its evaluation window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactMetrics {
+    /// Pantograph name.
+    pub pantograph: String,
+    /// Window actually evaluated (start, end), s.
+    pub window: (f64, f64),
+    /// Number of samples in the window.
+    pub samples: usize,
+    /// Contact-force variation ΔF = max − min, N.
+    pub delta_f: f64,
+    /// Smallest contact force, N.
+    pub min_force: f64,
+    /// Largest contact force, N.
+    pub max_force: f64,
+    /// Mean contact force, N.
+    pub mean_force: f64,
+    /// Standard deviation of the contact force, N.
+    pub std_force: f64,
+    /// Largest catenary displacement at the contact point.
+    pub peak_uplift: PeakUplift,
+    /// Losses of contact.
+    pub separations: Separations,
+    /// Smallest and largest actuator force (N), for an active pantograph.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_force: Option<(f64, f64)>,
+}
+
+impl ContactMetrics {
+    /// Whether the pantograph lost contact in the window.
+    pub fn lost_contact(&self) -> bool {
+        self.separations.count > 0
+    }
+}
+
+/// Running statistics of one pantograph's contact.
+#[derive(Debug, Clone)]
+pub struct ContactMonitor {
+    name: String,
+    from: f64,
+    to: f64,
+    active: bool,
+    samples: usize,
+    mean: f64,
+    m2: f64,
+    min: f64,
+    max: f64,
+    peak: PeakUplift,
+    seps: Separations,
+    open_since: Option<f64>,
+    last: Option<(f64, f64)>,
+    actuator: (f64, f64),
+}
+
+impl ContactMonitor {
+    /// A monitor for the window [from, to] (absolute times, s).
+    pub fn new(name: &str, from: f64, to: f64, active: bool) -> Self {
+        ContactMonitor {
+            name: name.to_string(),
+            from,
+            to,
+            active,
+            samples: 0,
+            mean: 0.0,
+            m2: 0.0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            peak: PeakUplift {
+                time: from,
+                position: 0.0,
+                displacement: f64::NEG_INFINITY,
+            },
+            seps: Separations::default(),
+            open_since: None,
+            last: None,
+            actuator: (f64::INFINITY, f64::NEG_INFINITY),
+        }
+    }
+
+    /// Takes the sample at time `t` (s): position `x` (m), wire displacement
+    /// `y_cat` (m), shoe compression force `compression` (N, negative when
+    /// separated) and actuator force (N).
+    #[inline]
+    pub fn observe(&mut self, t: f64, x: f64, y_cat: f64, compression: f64, actuator: f64) {
+        let eps = 1e-9;
+        if t < self.from - eps || t > self.to + eps {
+            return;
+        }
+        let force = compression.max(0.0);
+        self.samples += 1;
+        let delta = force - self.mean;
+        self.mean += delta / self.samples as f64;
+        self.m2 += delta * (force - self.mean);
+        self.min = self.min.min(force);
+        self.max = self.max.max(force);
+        if y_cat > self.peak.displacement {
+            self.peak = PeakUplift {
+                time: t,
+                position: x,
+                displacement: y_cat,
+            };
+        }
+        self.actuator.0 = self.actuator.0.min(actuator);
+        self.actuator.1 = self.actuator.1.max(actuator);
+        let separated = compression <= 0.0;
+        match (self.open_since, separated) {
+            (None, true) => {
+                // Separation starts between the last sample and this one.
+                let start = match self.last {
+                    Some((t0, c0)) if c0 > 0.0 => t0 + (t - t0) * c0 / (c0 - compression),
+                    _ => t,
+                };
+                self.open_since = Some(start);
+            }
+            (Some(start), false) => {
+                let end = match self.last {
+                    Some((t0, c0)) => t0 + (t - t0) * (-c0) / (compression - c0),
+                    None => t,
+                };
+                self.close(end - start);
+                self.open_since = None;
+            }
+            _ => {}
+        }
+        self.last = Some((t, compression));
+    }
+
+    fn close(&mut self, duration: f64) {
+        let s = &mut self.seps;
+        s.count += 1;
+        s.total_time += duration;
+        s.longest = s.longest.max(duration);
+        if duration < 0.005 {
+            s.by_duration.under_5ms += 1;
+        } else if duration <= 0.020 {
+            s.by_duration.from_5_to_20ms += 1;
+        } else {
+            s.by_duration.over_20ms += 1;
+        }
+    }
+
+    /// The metrics; a separation still open is closed at the last sample.
+    pub fn finish(mut self) -> ContactMetrics {
+        if let (Some(start), Some((t, _))) = (self.open_since, self.last) {
+            self.close(t - start);
+        }
+        let n = self.samples.max(1) as f64;
+        let (min, max) = if self.samples > 0 {
+            (self.min, self.max)
+        } else {
+            (0.0, 0.0)
+        };
+        ContactMetrics {
+            pantograph: self.name,
+            window: (self.from, self.to),
+            samples: self.samples,
+            delta_f: max - min,
+            min_force: min,
+            max_force: max,
+            mean_force: self.mean,
+            std_force: (self.m2 / n).sqrt(),
+            peak_uplift: if self.samples > 0 {
+                self.peak
+            } else {
+                PeakUplift::default()
+            },
+            separations: self.seps,
+            actuator_force: if self.active && self.samples > 0 {
+                Some(self.actuator)
+            } else {
+                None
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics_and_separations() {
+        let mut m = ContactMonitor::new("p", 0.0, 1.0, false);
+        // Force 100 N, then a 10 ms separation located by interpolation, then 50 N.
+        m.observe(0.0, 0.0, 0.01, 100.0, 0.0);
+        m.observe(0.01, 0.1, 0.02, 100.0, 0.0);
+        m.observe(0.02, 0.2, 0.0, -100.0, 0.0); // crosses zero at 0.015
+        m.observe(0.03, 0.3, 0.0, 100.0, 0.0); // crosses back at 0.025
+        let r = m.finish();
+        assert_eq!(r.samples, 4);
+        assert_eq!(r.separations.count, 1);
+        assert!((r.separations.total_time - 0.010).abs() < 1e-12);
+        assert_eq!(r.separations.by_duration.from_5_to_20ms, 1);
+        assert_eq!(r.delta_f, 100.0);
+        assert_eq!(r.peak_uplift.time, 0.01);
+        assert!((r.mean_force - 75.0).abs() < 1e-12);
+    }
+}

@@ -1,1 +1,240 @@
-//! (being written)
+//! The driver: runs a [`System`] from its initial state to the end and
+//! reports per-pantograph metrics, with optional histories and wire shapes.
+//!
+//! A run whose state becomes non-finite stops at once; that is an outcome
+//! ([`RunStatus::NonFinite`]), not an error.
+
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::integrator::Rk4;
+use crate::metrics::{ContactMetrics, ContactMonitor};
+use crate::pantograph::{Stop, PANTOGRAPH_STATES};
+use crate::spec::SystemSpec;
+use crate::system::System;
+use crate::trace::{History, Sample, Snapshot};
+
+/// What to record besides the metrics.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Record the time histories every this many steps (1 = every step).
+    pub history_every: Option<usize>,
+    /// Times (s) at which to record the wire shapes.
+    pub snapshot_times: Vec<f64>,
+    /// Number of positions in each wire shape (default 400 when 0).
+    pub snapshot_points: usize,
+}
+
+/// Largest history a run may record, bytes.
+pub const MAX_HISTORY_BYTES: usize = 2 << 30;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum RunStatus {
+    /// The run reached its end.
+    Completed,
+    /// The state became non-finite: the time and the first quantity affected.
+    NonFinite {
+        /// Time of the step that produced it, s.
+        time: f64,
+        /// The first non-finite quantity.
+        quantity: String,
+    },
+}
+
+/// The result of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// System name.
+    pub system: String,
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// How it ended.
+    pub status: RunStatus,
+    /// Time reached, s.
+    pub time_reached: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Kept catenary modes.
+    pub modes: usize,
+    /// Metrics per pantograph.
+    pub pantographs: Vec<ContactMetrics>,
+    /// Legal but suspicious settings.
+    pub warnings: Vec<String>,
+    /// Histories, if asked for.
+    #[serde(skip)]
+    pub history: Option<History>,
+    /// Wire shapes, if asked for.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub snapshots: Vec<Snapshot>,
+}
+
+/// Window of pantograph `p` in absolute time.
+fn window(sys: &System, p: usize) -> (f64, f64) {
+    let x0 = sys.pantographs[p].start_position;
+    let (entry, exit) =
+        crate::system::time_under_catenary(x0, sys.speed, sys.modes.catenary.length, sys.duration);
+    let from = entry + sys.window.0;
+    let to = sys.window.1.map_or(exit, |e| (entry + e).min(exit));
+    (from, to)
+}
+
+fn non_finite_name(sys: &System, i: usize) -> String {
+    let n = sys.n_modes();
+    if i < n {
+        format!("modal displacement z_{}", i + 1)
+    } else if i < 2 * n {
+        format!("modal velocity of mode {}", i - n + 1)
+    } else {
+        let p = (i - 2 * n) / PANTOGRAPH_STATES;
+        let names = ["y_head", "head velocity", "y_frame", "frame velocity", "series joint y_s"];
+        format!("pantographs[{p}].{}", names[(i - 2 * n) % PANTOGRAPH_STATES])
+    }
+}
+
+/// Runs `sys` with the recording options `opts`.
+pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+    let dt = sys.time_step;
+    let steps = sys.steps;
+    let n_p = sys.pantographs.len();
+    let history_len = opts
+        .history_every
+        .map(|every| (steps / every.max(1) + 1) * n_p);
+    if let Some(len) = history_len {
+        let bytes = len.saturating_mul(std::mem::size_of::<Sample>());
+        if bytes > MAX_HISTORY_BYTES {
+            return Err(SimError::Resource(format!(
+                "the history would take {:.1} GiB (limit {:.1} GiB): record every k-th step instead",
+                bytes as f64 / (1u64 << 30) as f64,
+                MAX_HISTORY_BYTES as f64 / (1u64 << 30) as f64
+            )));
+        }
+    }
+    let mut history = history_len.map(|len| History {
+        samples: Vec::with_capacity(len),
+    });
+    let snapshot_steps: Vec<usize> = opts
+        .snapshot_times
+        .iter()
+        .map(|t| ((t / dt).round().max(0.0) as usize).min(steps))
+        .collect();
+    let mut snapshots = Vec::new();
+    let mut monitors: Vec<ContactMonitor> = (0..n_p)
+        .map(|p| {
+            let (from, to) = window(sys, p);
+            let pant = &sys.pantographs[p];
+            ContactMonitor::new(&pant.name, from, to, pant.gains.is_some())
+        })
+        .collect();
+    let mut rk4 = Rk4::new(sys);
+    let mut y = sys.initial_state();
+    let mut stops = vec![Stop::Free; n_p];
+    let mut phi = vec![0.0; sys.n_modes()];
+    let n = sys.n_modes();
+    let mut status = RunStatus::Completed;
+    let mut reached = 0;
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        if k > 0 {
+            rk4.step(sys, (k - 1) as f64 * dt, dt, &mut y, &mut stops);
+            if !y.iter().sum::<f64>().is_finite() {
+                let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                status = RunStatus::NonFinite {
+                    time: t,
+                    quantity: non_finite_name(sys, i),
+                };
+                break;
+            }
+        }
+        reached = k;
+        let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
+        for (p, monitor) in monitors.iter_mut().enumerate() {
+            let Some((y_cat, compression)) = sys.contact(p, t, &y, &mut phi) else {
+                continue;
+            };
+            let s = &y[2 * n + PANTOGRAPH_STATES * p..];
+            let actuator = sys.pantographs[p].actuator_force(s);
+            let x = sys.position(p, t);
+            monitor.observe(t, x, y_cat, compression, actuator);
+            if record {
+                if let Some(h) = history.as_mut() {
+                    h.samples.push(Sample {
+                        t,
+                        pantograph: p,
+                        x,
+                        y_cat,
+                        y_head: s[0],
+                        y_frame: s[2],
+                        f_contact: compression.max(0.0),
+                        f_actuator: actuator,
+                    });
+                }
+            }
+        }
+        for _ in snapshot_steps.iter().filter(|&&s| s == k) {
+            snapshots.push(snapshot(sys, t, &y, opts.snapshot_points));
+        }
+    }
+    Ok(RunReport {
+        system: sys.name.clone(),
+        speed_kmh: sys.speed * 3.6,
+        status,
+        time_reached: reached as f64 * dt,
+        steps: reached,
+        modes: n,
+        pantographs: monitors.into_iter().map(ContactMonitor::finish).collect(),
+        warnings: sys.warnings.clone(),
+        history,
+        snapshots,
+    })
+}
+
+fn snapshot(sys: &System, t: f64, y: &[f64], points: usize) -> Snapshot {
+    let points = if points == 0 { 400 } else { points };
+    let l = sys.modes.catenary.length;
+    let z = &y[..sys.n_modes()];
+    let x: Vec<f64> = (0..=points).map(|j| j as f64 * l / points as f64).collect();
+    Snapshot {
+        time: t,
+        contact_wire: x.iter().map(|&xi| sys.modes.contact_wire_displacement(z, xi)).collect(),
+        messenger: x.iter().map(|&xi| sys.modes.messenger_displacement(z, xi)).collect(),
+        x,
+        pantographs: (0..sys.pantographs.len())
+            .map(|p| sys.position(p, t))
+            .filter(|&xp| sys.under_catenary(xp))
+            .collect(),
+    }
+}
+
+/// ΔF of each pantograph for a system and two refinements of it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ConvergenceReport {
+    /// Sine terms and time step of the base run.
+    pub base: (usize, f64),
+    /// ΔF per pantograph, base run, N.
+    pub delta_f: Vec<f64>,
+    /// ΔF with 2M sine terms, N.
+    pub delta_f_double_terms: Vec<f64>,
+    /// ΔF with dt/2, N.
+    pub delta_f_half_step: Vec<f64>,
+}
+
+/// Reruns a system at 2M sine terms and at dt/2 and reports ΔF for each.
+pub fn convergence(spec: &SystemSpec) -> Result<ConvergenceReport, SimError> {
+    let run = |s: &SystemSpec| -> Result<Vec<f64>, SimError> {
+        let sys = System::from_spec(s)?;
+        let r = simulate(&sys, &RunOptions::default())?;
+        Ok(r.pantographs.iter().map(|m| m.delta_f).collect())
+    };
+    let mut doubled = spec.clone();
+    doubled.catenary.sine_terms *= 2;
+    let mut halved = spec.clone();
+    halved.time_step /= 2.0;
+    Ok(ConvergenceReport {
+        base: (spec.catenary.sine_terms, spec.time_step),
+        delta_f: run(spec)?,
+        delta_f_double_terms: run(&doubled)?,
+        delta_f_half_step: run(&halved)?,
+    })
+}

@@ -23,7 +23,7 @@ pub struct SystemSpec {
     pub catenary: CatenarySpec,
     /// The pantographs running under it (at least one), all at the same speed.
     pub pantographs: Vec<PantographSpec>,
-    /// Train speed, km/h.
+    /// Train speed, km/h (0: a standing pantograph, e.g. for a static or shaker test).
     pub speed_kmh: f64,
     /// Run length, s. Default 3.0.
     #[serde(default = "default_duration")]

@@ -1,1 +1,392 @@
-//! (being written)
+//! A built system: the catenary's modes, the pantographs and the run
+//! settings, validated once and ready to step.
+//!
+//! The simulation state is one flat vector
+//! `[z_1..z_N, ż_1..ż_N, (y_h, ẏ_h, y_f, ẏ_f, y_s) per pantograph]`: modal
+//! displacements (mass-normalised, so z has units m·√kg) and velocities,
+//! then each pantograph's states (m, m/s). The right-hand side
+//! ([`System::derivatives`]) costs O(N) per pantograph in contact.
+
+use std::sync::Arc;
+
+use crate::catenary::{Catenary, Modes};
+use crate::contact;
+use crate::error::{invalid, positive, SimError};
+use crate::pantograph::{Pantograph, Stop, PANTOGRAPH_STATES};
+use crate::spec::SystemSpec;
+
+/// A validated, ready-to-run system.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// Display name.
+    pub name: String,
+    /// The catenary's modes (shareable between systems with the same catenary).
+    pub modes: Arc<Modes>,
+    /// The pantographs.
+    pub pantographs: Vec<Pantograph>,
+    /// Train speed, m/s.
+    pub speed: f64,
+    /// Run length, s.
+    pub duration: f64,
+    /// Time step, s.
+    pub time_step: f64,
+    /// Metrics window (start, optional end), s after each pantograph reaches the catenary.
+    pub window: (f64, Option<f64>),
+    /// Legal but suspicious settings, in words.
+    pub warnings: Vec<String>,
+    /// Number of RK4 steps.
+    pub steps: usize,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+    sag_force: Vec<f64>,
+}
+
+/// When a pantograph starting at `x0` (m) at `speed` (m/s) is under a
+/// catenary of `length` (m) during a run of `duration` (s): (entry, exit), s.
+pub fn time_under_catenary(x0: f64, speed: f64, length: f64, duration: f64) -> (f64, f64) {
+    if speed == 0.0 {
+        return (0.0, duration);
+    }
+    let entry = (-x0 / speed).max(0.0);
+    let exit = ((length - x0) / speed).min(duration);
+    (entry, exit)
+}
+
+/// Largest |z| with z in the RK4 stability region along the ray of angle
+/// `angle` from the positive real axis (π/2 ≤ angle ≤ π), by bisection.
+fn rk4_radius(angle: f64) -> f64 {
+    let amplification = |r: f64| {
+        let (x, y) = (r * angle.cos(), r * angle.sin());
+        // R(z) = 1 + z + z²/2 + z³/6 + z⁴/24, evaluated in complex arithmetic.
+        let (mut re, mut im) = (1.0, 0.0);
+        let (mut pr, mut pi) = (1.0, 0.0);
+        for k in 1..=4 {
+            let nr = (pr * x - pi * y) / k as f64;
+            let ni = (pr * y + pi * x) / k as f64;
+            pr = nr;
+            pi = ni;
+            re += pr;
+            im += pi;
+        }
+        (re * re + im * im).sqrt()
+    };
+    // The first crossing of |R| = 1 beyond the origin.
+    let mut lo = 1e-6;
+    let mut hi = lo;
+    while hi < 4.0 && amplification(hi) <= 1.0 + 1e-15 {
+        lo = hi;
+        hi += 0.01;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if amplification(mid) <= 1.0 + 1e-15 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The largest stable RK4 step for a damped oscillator of natural
+/// frequency `omega` (rad/s) and damping ratio `zeta` (< 1), s.
+pub fn rk4_step_limit(omega: f64, zeta: f64) -> f64 {
+    let angle = std::f64::consts::PI - zeta.clamp(0.0, 1.0).acos();
+    rk4_radius(angle) / omega
+}
+
+impl System {
+    /// Validates a description and computes the catenary's modes.
+    pub fn from_spec(spec: &SystemSpec) -> Result<Self, SimError> {
+        let catenary = Catenary::from_spec(&spec.catenary, "catenary")?;
+        let modes = Arc::new(Modes::compute(&catenary)?);
+        Self::with_modes(spec, modes)
+    }
+
+    /// Validates a description whose catenary has already been solved:
+    /// `modes` must belong to the same catenary (checked).
+    pub fn with_modes(spec: &SystemSpec, modes: Arc<Modes>) -> Result<Self, SimError> {
+        let catenary = Catenary::from_spec(&spec.catenary, "catenary")?;
+        if catenary != modes.catenary {
+            return Err(invalid(
+                "catenary",
+                "the modes supplied were computed for a different catenary",
+            ));
+        }
+        crate::error::non_negative("speed_kmh", spec.speed_kmh)?;
+        positive("duration", spec.duration)?;
+        positive("time_step", spec.time_step)?;
+        if spec.time_step > spec.duration {
+            return Err(invalid(
+                "time_step",
+                format!(
+                    "must not exceed the duration ({} s), got {}",
+                    spec.duration, spec.time_step
+                ),
+            ));
+        }
+        if spec.pantographs.is_empty() {
+            return Err(invalid("pantographs", "must list at least one pantograph"));
+        }
+        let length = catenary.length;
+        let speed = spec.speed_kmh / 3.6;
+        let pantographs = spec
+            .pantographs
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Pantograph::from_spec(p, &format!("pantographs[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (start, end) = (spec.window.start, spec.window.end);
+        if !(start.is_finite() && start >= 0.0) {
+            return Err(invalid("window.start", format!("must be >= 0, got {start}")));
+        }
+        if let Some(e) = end {
+            if !(e.is_finite() && e > start) {
+                return Err(invalid(
+                    "window.end",
+                    format!("must be greater than window.start ({start} s), got {e}"),
+                ));
+            }
+        }
+        for (i, p) in pantographs.iter().enumerate() {
+            if speed == 0.0 && p.start_position < 0.0 {
+                return Err(invalid(
+                    format!("pantographs[{i}].start_position"),
+                    format!(
+                        "a standing pantograph (speed_kmh = 0) must be under the catenary (0 to {length} m), got {}",
+                        p.start_position
+                    ),
+                ));
+            }
+            if p.start_position >= length {
+                return Err(invalid(
+                    format!("pantographs[{i}].start_position"),
+                    format!(
+                        "must be before the catenary's end ({length} m), got {}",
+                        p.start_position
+                    ),
+                ));
+            }
+            let (entry, exit) = time_under_catenary(p.start_position, speed, length, spec.duration);
+            let from = entry + start;
+            let to = end.map_or(exit, |e| (entry + e).min(exit));
+            if from >= to {
+                return Err(invalid(
+                    "window.start",
+                    format!(
+                        "the window starts at {from:.4} s, after the end ({to:.4} s) of pantographs[{i}]'s time under the catenary in this run (it is there from {entry:.4} s to {exit:.4} s)"
+                    ),
+                ));
+            }
+        }
+        let zeta = catenary.damping_ratio;
+        let stiffness: Vec<f64> = modes.omega.iter().map(|w| w * w).collect();
+        let damping: Vec<f64> = modes.omega.iter().map(|w| 2.0 * zeta * w).collect();
+        let sag_force = stiffness
+            .iter()
+            .zip(&modes.sag_displacement)
+            .map(|(k, z)| k * z)
+            .collect();
+        let steps = (spec.duration / spec.time_step).round() as usize;
+        let mut sys = System {
+            name: spec.name.clone().unwrap_or_else(|| "system".into()),
+            modes,
+            pantographs,
+            speed,
+            duration: spec.duration,
+            time_step: spec.time_step,
+            window: (start, end),
+            warnings: Vec::new(),
+            steps,
+            stiffness,
+            damping,
+            sag_force,
+        };
+        let (max_step, cause) = sys.stability_limit();
+        if spec.time_step > max_step {
+            return Err(SimError::TimeStep {
+                time_step: spec.time_step,
+                max_step,
+                cause,
+            });
+        }
+        sys.warnings = sys.collect_warnings();
+        Ok(sys)
+    }
+
+    /// Number of kept modes N.
+    pub fn n_modes(&self) -> usize {
+        self.modes.n_modes()
+    }
+
+    /// Length of the flat state vector.
+    pub fn state_len(&self) -> usize {
+        2 * self.n_modes() + PANTOGRAPH_STATES * self.pantographs.len()
+    }
+
+    /// The largest stable RK4 step and what sets it.
+    ///
+    /// Two limits: the fastest kept mode with its damping (exact RK4 region),
+    /// and for each pantograph a conservative bound on the fastest
+    /// eigenvalue of its contact spring coupled to the wire
+    /// (ω² ≤ K_s (max_x Σφ_i² + 1/M_h) + spring terms, by Weyl's inequality),
+    /// with its damping rates added to |λ|, and the series joint's rate.
+    pub fn stability_limit(&self) -> (f64, String) {
+        let zeta = self.modes.catenary.damping_ratio;
+        let n = self.n_modes();
+        let w_max = self.modes.omega[n - 1];
+        let mut best = (
+            rk4_step_limit(w_max, zeta),
+            format!(
+                "the fastest kept mode (mode {n}, {:.2} Hz)",
+                w_max / (2.0 * std::f64::consts::PI)
+            ),
+        );
+        // max over the grid of Σφ_i(x)²: the wire's inverse effective mass at x.
+        let table = self.modes.table();
+        let mut phi = vec![0.0; n];
+        let mut inv_mass: f64 = 0.0;
+        let cells = (self.modes.catenary.length / table.step()).round() as usize;
+        for j in 0..=cells {
+            table.eval(j as f64 * table.step(), &mut phi);
+            inv_mass = inv_mass.max(phi.iter().map(|p| p * p).sum());
+        }
+        for (i, p) in self.pantographs.iter().enumerate() {
+            let [c1, c2, c3, c4] = p.gains.unwrap_or([0.0; 4]);
+            let (mh, mf) = (p.head_mass, p.frame_mass);
+            let (ksf, bsf) = p.series.unwrap_or((0.0, f64::INFINITY));
+            let w2 = p.shoe_stiffness * (inv_mass + 1.0 / mh)
+                + (p.head_stiffness + c1.abs() + c3.abs()) * (1.0 / mh + 1.0 / mf)
+                + (p.frame_stiffness + ksf) / mf;
+            let rate = (p.head_damping + p.head_one_way_damping + c2.abs() + c4.abs())
+                * (1.0 / mh + 1.0 / mf)
+                + (p.frame_damping + p.frame_one_way_damping) / mf;
+            // 2.5 lies inside the RK4 region at every angle of the left half-plane near the axes used here.
+            let limit = 2.5 / (w2.sqrt() + rate);
+            if limit < best.0 {
+                best = (limit, format!("pantographs[{i}]'s contact spring and suspension"));
+            }
+            if ksf > 0.0 {
+                let limit = rk4_radius(std::f64::consts::PI) * bsf / ksf;
+                if limit < best.0 {
+                    best = (limit, format!("pantographs[{i}]'s series suspension joint"));
+                }
+            }
+        }
+        best
+    }
+
+    fn collect_warnings(&self) -> Vec<String> {
+        let cat = &self.modes.catenary;
+        let mut w = Vec::new();
+        let wave = cat.wave_speed();
+        if self.speed > 0.7 * wave {
+            w.push(format!(
+                "speed_kmh: {:.1} km/h is {:.0}% of the wave speed ({:.1} km/h); above 70% the model's results are doubtful",
+                self.speed * 3.6,
+                100.0 * self.speed / wave,
+                wave * 3.6
+            ));
+        }
+        let resolution = cat.length / cat.sine_terms as f64;
+        if !cat.droppers.is_empty() {
+            let spacing = cat.smallest_dropper_spacing();
+            if resolution > 0.5 * spacing {
+                w.push(format!(
+                    "catenary.sine_terms: M = {} resolves half-waves of {:.2} m, not much finer than the {:.2} m dropper spacing; results depend on M (see `pancat simulate --convergence`)",
+                    cat.sine_terms, resolution, spacing
+                ));
+            }
+        }
+        for (i, p) in self.pantographs.iter().enumerate() {
+            if let Some((lower, upper)) = p.stops {
+                if upper > 0.2 || lower < -0.2 {
+                    w.push(format!(
+                        "pantographs[{i}].stops: a travel beyond 0.2 m (the two-mass model's range of validity) will hardly ever engage"
+                    ));
+                }
+            }
+        }
+        w
+    }
+
+    /// Position of pantograph `p` at time `t`, m.
+    #[inline]
+    pub fn position(&self, p: usize, t: f64) -> f64 {
+        self.pantographs[p].start_position + self.speed * t
+    }
+
+    /// Whether a position lies under the catenary.
+    #[inline]
+    pub fn under_catenary(&self, x: f64) -> bool {
+        x >= 0.0 && x <= self.modes.catenary.length
+    }
+
+    /// The initial state: catenary at rest in its static (sagged) shape,
+    /// pantographs in static equilibrium (all their displacements zero).
+    pub fn initial_state(&self) -> Vec<f64> {
+        let mut y = vec![0.0; self.state_len()];
+        y[..self.n_modes()].copy_from_slice(&self.modes.sag_displacement);
+        y
+    }
+
+    /// Contact-wire displacement at pantograph `p`'s position and its
+    /// compression force, for state `y` at time `t`; `phi` is scratch of length N.
+    /// `None` while the pantograph is not under the catenary.
+    #[inline]
+    pub fn contact(&self, p: usize, t: f64, y: &[f64], phi: &mut [f64]) -> Option<(f64, f64)> {
+        let x = self.position(p, t);
+        if !self.under_catenary(x) {
+            return None;
+        }
+        let n = self.n_modes();
+        let y_cat = self.modes.table().eval_dot(x, &y[..n], phi);
+        let s = &y[2 * n + PANTOGRAPH_STATES * p..];
+        let pant = &self.pantographs[p];
+        Some((
+            y_cat,
+            contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat),
+        ))
+    }
+
+    /// The right-hand side dy/dt at time `t`. `stops` holds each
+    /// pantograph's stop state; `phi` is scratch of length N. Allocation-free.
+    pub fn derivatives(&self, t: f64, y: &[f64], stops: &[Stop], out: &mut [f64], phi: &mut [f64]) {
+        let n = self.n_modes();
+        let (z, rest) = y.split_at(n);
+        let zd = &rest[..n];
+        {
+            let (dz, dzd) = out[..2 * n].split_at_mut(n);
+            dz.copy_from_slice(zd);
+            for ((((d, q), k), c), (zi, vi)) in dzd
+                .iter_mut()
+                .zip(&self.sag_force)
+                .zip(&self.stiffness)
+                .zip(&self.damping)
+                .zip(z.iter().zip(zd))
+            {
+                *d = q - k * zi - c * vi;
+            }
+        }
+        for (p, pant) in self.pantographs.iter().enumerate() {
+            let off = 2 * n + PANTOGRAPH_STATES * p;
+            match self.contact(p, t, y, phi) {
+                None => out[off..off + PANTOGRAPH_STATES].fill(0.0),
+                Some((_, compression)) => {
+                    let force = contact::contact_force(compression);
+                    if force > 0.0 {
+                        for (d, ph) in out[n..2 * n].iter_mut().zip(phi.iter()) {
+                            *d += force * ph;
+                        }
+                    }
+                    pant.derivatives(
+                        &y[off..off + PANTOGRAPH_STATES],
+                        force,
+                        stops[p],
+                        &mut out[off..off + PANTOGRAPH_STATES],
+                    );
+                }
+            }
+        }
+    }
+}

@@ -34,23 +34,48 @@ pub struct ShapeTable {
 }
 
 impl ShapeTable {
+    /// The cell of `x` and its four Hermite weights.
+    #[inline]
+    fn weights(&self, x: f64) -> (usize, [f64; 4]) {
+        // x ≥ 0, so truncation is floor (and avoids a libm call).
+        let u = (x / self.step).max(0.0);
+        let j = (u as usize).min(self.cells - 1);
+        let s = u - j as f64;
+        let s2 = s * s;
+        let s3 = s2 * s;
+        (
+            j,
+            [2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2],
+        )
+    }
+
+    /// Writes φ_i(x) of every kept mode into `out` (length N) and returns
+    /// Σ φ_i(x)·z_i, the contact-wire displacement for modal displacements
+    /// `z` (length N). `x` must lie in [0, L].
+    #[inline]
+    pub fn eval_dot(&self, x: f64, z: &[f64], out: &mut [f64]) -> f64 {
+        let n = self.modes;
+        let (j, [h00, h10, h01, h11]) = self.weights(x);
+        let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
+        let (p0, d0, p1, d1) = (&row[..n], &row[n..2 * n], &row[2 * n..3 * n], &row[3 * n..]);
+        let (out, z) = (&mut out[..n], &z[..n]);
+        let mut dot = 0.0;
+        for i in 0..n {
+            let v = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
+            out[i] = v;
+            dot += v * z[i];
+        }
+        dot
+    }
+
     /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
     #[inline]
     pub fn eval(&self, x: f64, out: &mut [f64]) {
         let n = self.modes;
-        let u = x / self.step;
-        let j = (u.floor().max(0.0) as usize).min(self.cells - 1);
-        let s = u - j as f64;
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-        let h10 = s3 - 2.0 * s2 + s;
-        let h01 = -2.0 * s3 + 3.0 * s2;
-        let h11 = s3 - s2;
+        let (j, [h00, h10, h01, h11]) = self.weights(x);
         let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
-        let (p0, rest) = row.split_at(n);
-        let (d0, rest) = rest.split_at(n);
-        let (p1, d1) = rest.split_at(n);
+        let (p0, d0, p1, d1) = (&row[..n], &row[n..2 * n], &row[2 * n..3 * n], &row[3 * n..]);
+        let out = &mut out[..n];
         for i in 0..n {
             out[i] = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
         }
