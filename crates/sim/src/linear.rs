@@ -14,6 +14,14 @@
 //!
 //! Units: SI throughout (m, N, kg, s); frequencies in Hz where the name says so.
 
+mod freq;
 mod model;
+mod poles;
+mod stiffness;
 
+pub use freq::{transfer_matrix, Frequencies, FrequencyResponse, FrequencyRow, Gain};
 pub use model::{effective_stiffness, LinearModel};
+pub use poles::{eigenvalues, Pole, SCHUR_MAX_ITERATIONS};
+pub use stiffness::{
+    average_catenary_stiffness, middle_span, SpanStiffness, DEFAULT_STIFFNESS_POINTS,
+};

@@ -112,6 +112,12 @@ impl LinearModel {
         })
     }
 
+    /// The stiffness between head and catenary height k_eff, N/m (the
+    /// contact-force output is k_eff (y_h − y_cat)).
+    pub fn effective_stiffness(&self) -> f64 {
+        self.c[(2, 0)]
+    }
+
     /// Number of states (4, or 5 with a series suspension).
     pub fn n_states(&self) -> usize {
         self.a.nrows()
