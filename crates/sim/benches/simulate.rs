@@ -1,1 +1,42 @@
-fn main() {}
+//! One 3-s baseline run at 170 km/h: mode computation and time stepping
+//! measured separately, at the thesis's M = 20 and at M = 100.
+
+use std::sync::Arc;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
+
+fn baseline(m: usize) -> SystemSpec {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../studies/systems/baseline.json");
+    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    spec.catenary.sine_terms = m;
+    spec
+}
+
+fn bench(c: &mut Criterion) {
+    for m in [20, 100] {
+        let spec = baseline(m);
+        let catenary = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
+        c.bench_function(&format!("modes M={m}"), |b| {
+            b.iter(|| Modes::compute(std::hint::black_box(&catenary)).unwrap())
+        });
+        let modes = Arc::new(Modes::compute(&catenary).unwrap());
+        let sys = System::with_modes(&spec, modes).unwrap();
+        c.bench_function(&format!("time stepping 3 s M={m}"), |b| {
+            b.iter(|| simulate(std::hint::black_box(&sys), &RunOptions::default()).unwrap())
+        });
+        c.bench_function(&format!("whole run (modes + stepping) M={m}"), |b| {
+            b.iter(|| {
+                let sys = System::from_spec(std::hint::black_box(&spec)).unwrap();
+                simulate(&sys, &RunOptions::default()).unwrap()
+            })
+        });
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
+    targets = bench
+}
+criterion_main!(benches);
