@@ -12,6 +12,15 @@
 //!   (a linear model sees only the two-way dampers B_h, B_f);
 //! * the shoe spring K_s is taken as always in contact (no loss of contact).
 //!
+//! The contact force per unit catenary height (thesis eq. 2.10) reproduces
+//! the thesis's Tables 3.6–3.13 only with a catenary spring k_c in series
+//! with the shoe spring (NOTES.md: ≈ 5.45 kN/m; `tests/linear.rs` measures
+//! a median error under 4 % with it). [`average_catenary_stiffness`]
+//! derives a k_ave from a catenary instead: for the thesis's baseline
+//! catenary (M = 20) it gives ≈ 3.8 kN/m, *not* 5.45 kN/m, and that value
+//! does not reproduce the tables (median error ≈ 24 %); pass a number when
+//! the thesis's figures are wanted.
+//!
 //! Units: SI throughout (m, N, kg, s); frequencies in Hz where the name says so.
 
 mod freq;

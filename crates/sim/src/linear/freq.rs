@@ -220,3 +220,34 @@ impl LinearModel {
         Ok(&self.d - &self.c * x)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inconsistent_shapes_are_errors_not_panics() {
+        let a = DMatrix::<f64>::identity(2, 2);
+        let b = DMatrix::<f64>::zeros(3, 1);
+        let c = DMatrix::<f64>::zeros(1, 2);
+        let d = DMatrix::<f64>::zeros(1, 1);
+        assert!(matches!(
+            transfer_matrix(&a, &b, &c, &d, 1.0),
+            Err(SimError::Invalid { .. })
+        ));
+    }
+
+    #[test]
+    fn pole_on_the_axis_is_numerical_error() {
+        // Undamped oscillator at ω = 2 rad/s, evaluated exactly there.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        let d = DMatrix::zeros(1, 1);
+        assert!(matches!(
+            transfer_matrix(&a, &b, &c, &d, 2.0),
+            Err(SimError::Numerical(_))
+        ));
+        assert!(transfer_matrix(&a, &b, &c, &d, 1.0).is_ok());
+    }
+}

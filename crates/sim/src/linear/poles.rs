@@ -99,3 +99,21 @@ impl LinearModel {
         Ok(self.poles()?.iter().all(|p| p.re < 0.0))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eigenvalues_of_a_rotation_and_bad_matrices() {
+        let m = DMatrix::from_row_slice(2, 2, &[0.0, -3.0, 3.0, 0.0]);
+        let mut ev = eigenvalues(&m).unwrap();
+        ev.sort_by(|a, b| a.im.total_cmp(&b.im));
+        assert!((ev[0] - Complex::new(0.0, -3.0)).norm() < 1e-12);
+        assert!((ev[1] - Complex::new(0.0, 3.0)).norm() < 1e-12);
+        assert!(eigenvalues(&DMatrix::zeros(2, 3)).is_err());
+        assert!(eigenvalues(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
+        let p = Pole::from_eigenvalue(Complex::new(-3.0, 4.0));
+        assert!((p.damping_ratio.unwrap() - 0.6).abs() < 1e-15);
+    }
+}
