@@ -23,6 +23,7 @@ pub struct Rk4 {
     k4: Vec<f64>,
     stage: Vec<f64>,
     phi: Vec<f64>,
+    contacts: Vec<Option<(f64, f64)>>,
 }
 
 impl Rk4 {
@@ -36,23 +37,51 @@ impl Rk4 {
             k4: vec![0.0; n],
             stage: vec![0.0; n],
             phi: vec![0.0; system.n_modes()],
+            contacts: vec![None; system.pantographs.len()],
         }
     }
 
     /// Advances `y` from time `t` by `dt`, with the stop states `stops`
     /// (updated at the end of the step).
     pub fn step(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
+        self.begin(sys, t, y, stops);
+        self.complete(sys, t, dt, y, stops);
+    }
+
+    /// First stage of a step from (`t`, `y`): evaluates k1 and returns each
+    /// pantograph's (wire displacement, compression) at `t`, which the driver
+    /// records as the sample at `t` without evaluating it again. Must be
+    /// followed by [`Rk4::complete`] with the same arguments.
+    pub fn begin(
+        &mut self,
+        sys: &System,
+        t: f64,
+        y: &[f64],
+        stops: &[Stop],
+    ) -> &[Option<(f64, f64)>] {
+        sys.derivatives(t, y, stops, &mut self.k1, &mut self.phi, &mut self.contacts);
+        &self.contacts
+    }
+
+    /// The other three stages and the update of `y` to `t + dt`.
+    pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
         let h2 = 0.5 * dt;
-        sys.derivatives(t, y, stops, &mut self.k1, &mut self.phi);
+        let c = &mut self.contacts;
         axpy(&mut self.stage, y, h2, &self.k1);
-        sys.derivatives(t + h2, &self.stage, stops, &mut self.k2, &mut self.phi);
+        sys.derivatives(t + h2, &self.stage, stops, &mut self.k2, &mut self.phi, c);
         axpy(&mut self.stage, y, h2, &self.k2);
-        sys.derivatives(t + h2, &self.stage, stops, &mut self.k3, &mut self.phi);
+        sys.derivatives(t + h2, &self.stage, stops, &mut self.k3, &mut self.phi, c);
         axpy(&mut self.stage, y, dt, &self.k3);
-        sys.derivatives(t + dt, &self.stage, stops, &mut self.k4, &mut self.phi);
+        sys.derivatives(t + dt, &self.stage, stops, &mut self.k4, &mut self.phi, c);
         let h6 = dt / 6.0;
-        for i in 0..y.len() {
-            y[i] += h6 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for ((((yi, a), b), c), d) in y
+            .iter_mut()
+            .zip(&self.k1)
+            .zip(&self.k2)
+            .zip(&self.k3)
+            .zip(&self.k4)
+        {
+            *yi += h6 * (a + 2.0 * (b + c) + d);
         }
         self.update_stops(sys, t + dt, y, stops);
     }

@@ -88,8 +88,17 @@ fn non_finite_name(sys: &System, i: usize) -> String {
         format!("modal velocity of mode {}", i - n + 1)
     } else {
         let p = (i - 2 * n) / PANTOGRAPH_STATES;
-        let names = ["y_head", "head velocity", "y_frame", "frame velocity", "series joint y_s"];
-        format!("pantographs[{p}].{}", names[(i - 2 * n) % PANTOGRAPH_STATES])
+        let names = [
+            "y_head",
+            "head velocity",
+            "y_frame",
+            "frame velocity",
+            "series joint y_s",
+        ];
+        format!(
+            "pantographs[{p}].{}",
+            names[(i - 2 * n) % PANTOGRAPH_STATES]
+        )
     }
 }
 
@@ -131,26 +140,24 @@ pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> 
     let mut y = sys.initial_state();
     let mut stops = vec![Stop::Free; n_p];
     let mut phi = vec![0.0; sys.n_modes()];
+    let mut last_contacts = vec![None; n_p];
     let n = sys.n_modes();
     let mut status = RunStatus::Completed;
     let mut reached = 0;
     for k in 0..=steps {
         let t = k as f64 * dt;
-        if k > 0 {
-            rk4.step(sys, (k - 1) as f64 * dt, dt, &mut y, &mut stops);
-            if !y.iter().sum::<f64>().is_finite() {
-                let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                status = RunStatus::NonFinite {
-                    time: t,
-                    quantity: non_finite_name(sys, i),
-                };
-                break;
+        // The sample at t: from the step's first stage, or (last sample) computed here.
+        let contacts: &[Option<(f64, f64)>] = if k < steps {
+            rk4.begin(sys, t, &y, &stops)
+        } else {
+            for (p, c) in last_contacts.iter_mut().enumerate() {
+                *c = sys.contact(p, t, &y, &mut phi);
             }
-        }
-        reached = k;
+            &last_contacts
+        };
         let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
-        for (p, monitor) in monitors.iter_mut().enumerate() {
-            let Some((y_cat, compression)) = sys.contact(p, t, &y, &mut phi) else {
+        for (p, (monitor, contact)) in monitors.iter_mut().zip(contacts).enumerate() {
+            let Some((y_cat, compression)) = *contact else {
                 continue;
             };
             let s = &y[2 * n + PANTOGRAPH_STATES * p..];
@@ -175,6 +182,20 @@ pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> 
         for _ in snapshot_steps.iter().filter(|&&s| s == k) {
             snapshots.push(snapshot(sys, t, &y, opts.snapshot_points));
         }
+        reached = k;
+        if k == steps {
+            break;
+        }
+        rk4.complete(sys, t, dt, &mut y, &mut stops);
+        if !y.iter().sum::<f64>().is_finite() {
+            let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            status = RunStatus::NonFinite {
+                time: t + dt,
+                quantity: non_finite_name(sys, i),
+            };
+            reached = k + 1;
+            break;
+        }
     }
     Ok(RunReport {
         system: sys.name.clone(),
@@ -197,8 +218,14 @@ fn snapshot(sys: &System, t: f64, y: &[f64], points: usize) -> Snapshot {
     let x: Vec<f64> = (0..=points).map(|j| j as f64 * l / points as f64).collect();
     Snapshot {
         time: t,
-        contact_wire: x.iter().map(|&xi| sys.modes.contact_wire_displacement(z, xi)).collect(),
-        messenger: x.iter().map(|&xi| sys.modes.messenger_displacement(z, xi)).collect(),
+        contact_wire: x
+            .iter()
+            .map(|&xi| sys.modes.contact_wire_displacement(z, xi))
+            .collect(),
+        messenger: x
+            .iter()
+            .map(|&xi| sys.modes.messenger_displacement(z, xi))
+            .collect(),
         x,
         pantographs: (0..sys.pantographs.len())
             .map(|p| sys.position(p, t))

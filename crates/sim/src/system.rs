@@ -138,7 +138,10 @@ impl System {
             .collect::<Result<Vec<_>, _>>()?;
         let (start, end) = (spec.window.start, spec.window.end);
         if !(start.is_finite() && start >= 0.0) {
-            return Err(invalid("window.start", format!("must be >= 0, got {start}")));
+            return Err(invalid(
+                "window.start",
+                format!("must be >= 0, got {start}"),
+            ));
         }
         if let Some(e) = end {
             if !(e.is_finite() && e > start) {
@@ -264,7 +267,10 @@ impl System {
             // 2.5 lies inside the RK4 region at every angle of the left half-plane near the axes used here.
             let limit = 2.5 / (w2.sqrt() + rate);
             if limit < best.0 {
-                best = (limit, format!("pantographs[{i}]'s contact spring and suspension"));
+                best = (
+                    limit,
+                    format!("pantographs[{i}]'s contact spring and suspension"),
+                );
             }
             if ksf > 0.0 {
                 let limit = rk4_radius(std::f64::consts::PI) * bsf / ksf;
@@ -350,8 +356,18 @@ impl System {
     }
 
     /// The right-hand side dy/dt at time `t`. `stops` holds each
-    /// pantograph's stop state; `phi` is scratch of length N. Allocation-free.
-    pub fn derivatives(&self, t: f64, y: &[f64], stops: &[Stop], out: &mut [f64], phi: &mut [f64]) {
+    /// pantograph's stop state; `phi` is scratch of length N; each
+    /// pantograph's (wire displacement, compression) at `t` is written into
+    /// `contacts` (`None` while it is not under the catenary). Allocation-free.
+    pub fn derivatives(
+        &self,
+        t: f64,
+        y: &[f64],
+        stops: &[Stop],
+        out: &mut [f64],
+        phi: &mut [f64],
+        contacts: &mut [Option<(f64, f64)>],
+    ) {
         let n = self.n_modes();
         let (z, rest) = y.split_at(n);
         let zd = &rest[..n];
@@ -370,7 +386,9 @@ impl System {
         }
         for (p, pant) in self.pantographs.iter().enumerate() {
             let off = 2 * n + PANTOGRAPH_STATES * p;
-            match self.contact(p, t, y, phi) {
+            let contact = self.contact(p, t, y, phi);
+            contacts[p] = contact;
+            match contact {
                 None => out[off..off + PANTOGRAPH_STATES].fill(0.0),
                 Some((_, compression)) => {
                     let force = contact::contact_force(compression);

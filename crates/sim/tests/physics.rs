@@ -84,7 +84,11 @@ fn undamped_free_vibration_keeps_its_energy() {
             .map(|i| 0.5 * (y[n + i].powi(2) + sys.modes.omega[i].powi(2) * y[i].powi(2)))
             .sum();
         let s = &y[2 * n..];
-        let g = if compression > 0.0 { compression.powi(2) / (2.0 * p.shoe_stiffness) } else { 0.0 };
+        let g = if compression > 0.0 {
+            compression.powi(2) / (2.0 * p.shoe_stiffness)
+        } else {
+            0.0
+        };
         cat + 0.5 * p.head_mass * s[1].powi(2)
             + 0.5 * p.frame_mass * s[3].powi(2)
             + 0.5 * p.head_stiffness * (s[0] - s[2]).powi(2)
@@ -98,13 +102,22 @@ fn undamped_free_vibration_keeps_its_energy() {
     let mut largest_drift: f64 = 0.0;
     let mut largest_kinetic: f64 = 0.0;
     for k in 0..sys.steps {
-        rk4.step(&sys, k as f64 * sys.time_step, sys.time_step, &mut y, &mut stops);
+        rk4.step(
+            &sys,
+            k as f64 * sys.time_step,
+            sys.time_step,
+            &mut y,
+            &mut stops,
+        );
         largest_drift = largest_drift.max((energy(&y) - e0).abs());
         largest_kinetic = largest_kinetic.max(0.5 * p.frame_mass * y[2 * n + 3].powi(2));
     }
     // The system does move (energy is exchanged), and the total stays put.
     assert!(largest_kinetic > 1e-3, "{largest_kinetic}");
-    assert!(largest_drift < 1e-8 * e0.abs().max(1.0), "drift {largest_drift} of {e0}");
+    assert!(
+        largest_drift < 1e-8 * e0.abs().max(1.0),
+        "drift {largest_drift} of {e0}"
+    );
 }
 
 #[test]
@@ -114,7 +127,10 @@ fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     let sys = System::from_spec(&spec).unwrap();
     let z = &sys.modes.sag_displacement;
     let deepest = (0..=2000)
-        .map(|j| -sys.modes.contact_wire_displacement(z, j as f64 * 196.6 / 2000.0))
+        .map(|j| {
+            -sys.modes
+                .contact_wire_displacement(z, j as f64 * 196.6 / 2000.0)
+        })
         .fold(f64::MIN, f64::max);
     assert_relative_eq!(deepest, 0.08, max_relative = 1e-3);
     // At rest and before the pantograph arrives, nothing moves: the derivatives vanish.
@@ -123,7 +139,14 @@ fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     let mut phi = vec![0.0; sys.n_modes()];
     spec.pantographs[0].start_position = -10.0;
     let away = System::from_spec(&spec).unwrap();
-    away.derivatives(0.0, &y, &[Default::default()], &mut out, &mut phi);
+    away.derivatives(
+        0.0,
+        &y,
+        &[Default::default()],
+        &mut out,
+        &mut phi,
+        &mut [None],
+    );
     assert!(out.iter().all(|v| v.abs() < 1e-9), "{out:?}");
     let _ = simulate(&sys, &RunOptions::default()).unwrap();
 }
