@@ -87,10 +87,16 @@ impl Pantograph {
             None => None,
             Some(s) => {
                 if !(s.lower.is_finite() && s.lower < 0.0) {
-                    return Err(invalid(f("stops.lower"), format!("must be < 0, got {}", s.lower)));
+                    return Err(invalid(
+                        f("stops.lower"),
+                        format!("must be < 0, got {}", s.lower),
+                    ));
                 }
                 if !(s.upper.is_finite() && s.upper > 0.0) {
-                    return Err(invalid(f("stops.upper"), format!("must be > 0, got {}", s.upper)));
+                    return Err(invalid(
+                        f("stops.upper"),
+                        format!("must be > 0, got {}", s.upper),
+                    ));
                 }
                 Some((s.lower, s.upper))
             }

@@ -70,6 +70,21 @@ pub struct RunReport {
     pub snapshots: Vec<Snapshot>,
 }
 
+/// Whether every value is finite; branch-free partial sums (a NaN or an
+/// infinity anywhere makes a sum non-finite).
+#[inline]
+fn all_finite(y: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = y.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    let rest: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
+    (acc[0] + acc[1] + acc[2] + acc[3] + rest) == 0.0
+}
+
 /// Window of pantograph `p` in absolute time.
 fn window(sys: &System, p: usize) -> (f64, f64) {
     let x0 = sys.pantographs[p].start_position;
@@ -187,7 +202,7 @@ pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> 
             break;
         }
         rk4.complete(sys, t, dt, &mut y, &mut stops);
-        if !y.iter().sum::<f64>().is_finite() {
+        if !all_finite(&y) {
             let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
             status = RunStatus::NonFinite {
                 time: t + dt,

@@ -320,7 +320,9 @@ pub fn set_path(
                 obj.insert(key.to_string(), value);
                 return Ok(());
             }
-            node = obj.entry(key.to_string()).or_insert(serde_json::Value::Null);
+            node = obj
+                .entry(key.to_string())
+                .or_insert(serde_json::Value::Null);
         }
         for (n, idx) in indices.iter().enumerate() {
             let arr = node
@@ -381,7 +383,12 @@ mod tests {
         let mut v = json!({"pantographs": [{"head_mass": 9.1}], "catenary": {"sag": 0.0}});
         set_path(&mut v, "pantographs[0].head_mass", json!(7.0)).unwrap();
         set_path(&mut v, "catenary.sag", json!(0.08)).unwrap();
-        set_path(&mut v, "pantographs[0].series_suspension.damping", json!(250.0)).unwrap();
+        set_path(
+            &mut v,
+            "pantographs[0].series_suspension.damping",
+            json!(250.0),
+        )
+        .unwrap();
         assert_eq!(get_path(&v, "pantographs[0].head_mass"), Some(&json!(7.0)));
         assert_eq!(get_path(&v, "catenary.sag"), Some(&json!(0.08)));
         assert_eq!(

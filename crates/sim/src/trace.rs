@@ -48,7 +48,9 @@ impl History {
 
     /// The samples of one pantograph.
     pub fn of(&self, pantograph: usize) -> impl Iterator<Item = &Sample> {
-        self.samples.iter().filter(move |s| s.pantograph == pantograph)
+        self.samples
+            .iter()
+            .filter(move |s| s.pantograph == pantograph)
     }
 }
 

@@ -54,7 +54,10 @@ pub const MAX_SINE_TERMS: usize = 1000;
 fn wire(spec: &WireSpec, field: &str) -> Result<Wire, SimError> {
     positive(&format!("{field}.tension"), spec.tension)?;
     positive(&format!("{field}.density"), spec.density)?;
-    non_negative(&format!("{field}.bending_stiffness"), spec.bending_stiffness)?;
+    non_negative(
+        &format!("{field}.bending_stiffness"),
+        spec.bending_stiffness,
+    )?;
     Ok(Wire {
         tension: spec.tension,
         density: spec.density,
@@ -62,7 +65,11 @@ fn wire(spec: &WireSpec, field: &str) -> Result<Wire, SimError> {
     })
 }
 
-fn springs(list: &[PointSpringSpec], length: f64, field: &str) -> Result<Vec<PointSpring>, SimError> {
+fn springs(
+    list: &[PointSpringSpec],
+    length: f64,
+    field: &str,
+) -> Result<Vec<PointSpring>, SimError> {
     list.iter()
         .enumerate()
         .map(|(i, s)| {
@@ -103,7 +110,10 @@ impl Catenary {
         if spec.sine_terms == 0 || spec.sine_terms > MAX_SINE_TERMS {
             return Err(invalid(
                 f("sine_terms"),
-                format!("must be between 1 and {MAX_SINE_TERMS}, got {}", spec.sine_terms),
+                format!(
+                    "must be between 1 and {MAX_SINE_TERMS}, got {}",
+                    spec.sine_terms
+                ),
             ));
         }
         if let ModeSelection::MaxFrequencyHz(hz) = spec.modes {

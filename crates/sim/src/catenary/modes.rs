@@ -29,6 +29,7 @@ pub struct ShapeTable {
     modes: usize,
     cells: usize,
     step: f64,
+    inv_step: f64,
     /// Row j: φ_0..φ_{N-1} at x_j, then h·φ'_0..h·φ'_{N-1}.
     data: Vec<f64>,
 }
@@ -38,14 +39,19 @@ impl ShapeTable {
     #[inline]
     fn weights(&self, x: f64) -> (usize, [f64; 4]) {
         // x ≥ 0, so truncation is floor (and avoids a libm call).
-        let u = (x / self.step).max(0.0);
+        let u = (x * self.inv_step).max(0.0);
         let j = (u as usize).min(self.cells - 1);
         let s = u - j as f64;
         let s2 = s * s;
         let s3 = s2 * s;
         (
             j,
-            [2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2],
+            [
+                2.0 * s3 - 3.0 * s2 + 1.0,
+                s3 - 2.0 * s2 + s,
+                -2.0 * s3 + 3.0 * s2,
+                s3 - s2,
+            ],
         )
     }
 
@@ -59,13 +65,14 @@ impl ShapeTable {
         let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
         let (p0, d0, p1, d1) = (&row[..n], &row[n..2 * n], &row[2 * n..3 * n], &row[3 * n..]);
         let (out, z) = (&mut out[..n], &z[..n]);
-        let mut dot = 0.0;
+        // Four partial sums break the dependency chain of the dot product.
+        let mut acc = [0.0; 4];
         for i in 0..n {
             let v = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
             out[i] = v;
-            dot += v * z[i];
+            acc[i % 4] += v * z[i];
         }
-        dot
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
@@ -169,9 +176,10 @@ impl Modes {
                 kt[(i, j)] *= inv_sqrt[i] * inv_sqrt[j];
             }
         }
-        let eig = SymmetricEigen::try_new(kt, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or_else(
-            || SimError::Numerical("the catenary eigenproblem did not converge".into()),
-        )?;
+        let eig =
+            SymmetricEigen::try_new(kt, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or_else(|| {
+                SimError::Numerical("the catenary eigenproblem did not converge".into())
+            })?;
         let mut order: Vec<usize> = (0..2 * m_terms).collect();
         order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
         if eig.eigenvalues.iter().any(|v| !v.is_finite()) || eig.eigenvalues[order[0]] <= 0.0 {
@@ -239,7 +247,10 @@ impl Modes {
         use std::f64::consts::PI;
         let m_terms = self.catenary.sine_terms;
         let l = self.catenary.length;
-        let (ra, rb) = (self.catenary.messenger.density, self.catenary.contact_wire.density);
+        let (ra, rb) = (
+            self.catenary.messenger.density,
+            self.catenary.contact_wire.density,
+        );
         // Modal force of a unit downward load per unit mass: −∫ρφ dx.
         let unit: Vec<f64> = (0..self.n_modes())
             .map(|i| {
@@ -247,7 +258,8 @@ impl Modes {
                     .filter(|m| m % 2 == 1)
                     .map(|m| {
                         let integral = 2.0 * l / (m as f64 * PI);
-                        (ra * self.amplitudes[(m - 1, i)] + rb * self.amplitudes[(m_terms + m - 1, i)])
+                        (ra * self.amplitudes[(m - 1, i)]
+                            + rb * self.amplitudes[(m_terms + m - 1, i)])
                             * integral
                     })
                     .sum();
@@ -405,6 +417,7 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
         modes: n,
         cells,
         step,
+        inv_step: 1.0 / step,
         data,
     }
 }
