@@ -117,10 +117,26 @@ pub struct Modes {
 /// Iteration cap for the symmetric eigen-solver (it has none by default).
 const EIGEN_MAX_ITERATIONS: usize = 100_000;
 
+/// sin(mθ) and cos(mθ) for m = 1..=M from one `sin_cos` by the angle-addition
+/// recurrence (rounding error grows like m·ε: below 1e-12 for M ≤ 1000).
+fn sin_cos_series(theta: f64, sin_out: &mut [f64], cos_out: &mut [f64]) {
+    let (s1, c1) = theta.sin_cos();
+    let (mut s, mut c) = (s1, c1);
+    for (so, co) in sin_out.iter_mut().zip(cos_out.iter_mut()) {
+        *so = s;
+        *co = c;
+        let next_s = s * c1 + c * s1;
+        c = c * c1 - s * s1;
+        s = next_s;
+    }
+}
+
+/// sin(mπx/L) for m = 1..=M.
 fn sines(m_terms: usize, length: f64, x: f64) -> Vec<f64> {
-    (1..=m_terms)
-        .map(|m| (m as f64 * std::f64::consts::PI * x / length).sin())
-        .collect()
+    let mut s = vec![0.0; m_terms];
+    let mut c = vec![0.0; m_terms];
+    sin_cos_series(std::f64::consts::PI * x / length, &mut s, &mut c);
+    s
 }
 
 /// Builds the 2M × 2M stiffness matrix of A.43 and the diagonal of the mass matrix.
@@ -398,12 +414,14 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
     let b = amplitudes.rows(m_terms, m_terms);
     let mut sin_grid = DMatrix::<f64>::zeros(cells + 1, m_terms);
     let mut cos_grid = DMatrix::<f64>::zeros(cells + 1, m_terms);
+    let mut s = vec![0.0; m_terms];
+    let mut c = vec![0.0; m_terms];
     for j in 0..=cells {
-        let x = j as f64 * step;
+        sin_cos_series(PI * j as f64 * step / length, &mut s, &mut c);
         for m in 1..=m_terms {
             let k = m as f64 * PI / length;
-            sin_grid[(j, m - 1)] = (k * x).sin();
-            cos_grid[(j, m - 1)] = k * step * (k * x).cos();
+            sin_grid[(j, m - 1)] = s[m - 1];
+            cos_grid[(j, m - 1)] = k * step * c[m - 1];
         }
     }
     let values = &sin_grid * b;
