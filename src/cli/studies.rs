@@ -1,19 +1,133 @@
-//! `pancat run` and `pancat list` (being written).
+//! `pancat run` and `pancat list`: run the thesis's studies and write
+//! `results/`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use pancat_studies::{index, load_study, study_files, study_name, Runner, RunnerOptions, StudyRun};
 
 /// Arguments of `pancat run`.
 #[derive(Debug, clap::Args)]
-pub struct RunArgs {}
+pub struct RunArgs {
+    /// Study files to run (JSON).
+    #[arg(value_name = "STUDY.json", required_unless_present = "all")]
+    pub studies: Vec<PathBuf>,
+    /// Run every study of the studies folder and write the index
+    /// (`results/README.md`).
+    #[arg(long, conflicts_with = "studies")]
+    pub all: bool,
+    /// The studies folder (for `--all` and the index).
+    #[arg(long, default_value = "studies", value_name = "DIR")]
+    pub studies_dir: PathBuf,
+    /// Where results go: `<DIR>/<study>/`.
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub results: PathBuf,
+    /// Ignore the cache of finished points and recompute every point.
+    #[arg(long)]
+    pub fresh: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Do not draw the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// Compute at most this many missing points per study, then stop
+    /// without writing tables (their points stay in the cache).
+    #[arg(long, value_name = "N", hide = true)]
+    pub limit: Option<usize>,
+}
 
 /// Arguments of `pancat list`.
 #[derive(Debug, clap::Args)]
-pub struct ListArgs {}
+pub struct ListArgs {
+    /// The studies folder.
+    #[arg(long, default_value = "studies", value_name = "DIR")]
+    pub studies_dir: PathBuf,
+}
+
+fn report(run: &StudyRun) {
+    let state = if run.complete { "" } else { " (stopped: tables not written)" };
+    println!(
+        "{:<34} {:>4} points: {:>4} computed, {:>4} cached, {} failed{}{}",
+        run.name,
+        run.points,
+        run.computed,
+        run.reused,
+        run.failed,
+        if run.cache_dropped { ", cache out of date: dropped" } else { "" },
+        state
+    );
+    for w in &run.warnings {
+        eprintln!("warning: {}: {w}", run.name);
+    }
+}
+
+/// Whether `file` lies directly in `dir`.
+fn is_in(file: &Path, dir: &Path) -> bool {
+    match (file.parent().map(std::fs::canonicalize), std::fs::canonicalize(dir)) {
+        (Some(Ok(a)), Ok(b)) => a == b,
+        _ => false,
+    }
+}
 
 /// Runs studies.
-pub fn run(_args: RunArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`pancat run` is not implemented yet")
+pub fn run(args: RunArgs) -> Result<()> {
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    let runner = Runner::new(RunnerOptions {
+        fresh: args.fresh,
+        limit: args.limit,
+        progress: true,
+        figures: !args.no_figures,
+        threads: args.threads,
+    })?;
+    let start = Instant::now();
+    let files = if args.all {
+        study_files(&args.studies_dir)?
+    } else {
+        args.studies.clone()
+    };
+    let mut runs = Vec::new();
+    for f in &files {
+        let r = runner
+            .run_study(f, &args.results)
+            .with_context(|| format!("{}", f.display()))?;
+        report(&r);
+        runs.push(r);
+    }
+    let complete = runs.iter().all(|r| r.complete);
+    let indexed = args.all || files.iter().any(|f| is_in(f, &args.studies_dir));
+    if complete && indexed {
+        index::write_index(&args.studies_dir, &args.results)?;
+    }
+    let failed: usize = runs.iter().map(|r| r.failed).sum();
+    println!(
+        "{} studies, {} points ({} computed) in {:.2} s{}; results in {}",
+        runs.len(),
+        runs.iter().map(|r| r.points).sum::<usize>(),
+        runs.iter().map(|r| r.computed).sum::<usize>(),
+        start.elapsed().as_secs_f64(),
+        if failed > 0 { format!(", {failed} points failed") } else { String::new() },
+        args.results.display()
+    );
+    Ok(())
 }
 
 /// Lists studies.
-pub fn list(_args: ListArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`pancat list` is not implemented yet")
+pub fn list(args: ListArgs) -> Result<()> {
+    let files = study_files(&args.studies_dir)?;
+    println!("{:<34} {:<22} {:>6}  title", "study", "thesis", "points");
+    for f in files {
+        let name = study_name(&f);
+        match load_study(&f).and_then(|s| {
+            let dir = f.parent().unwrap_or(Path::new("."));
+            pancat_studies::points::resolve(&s, dir).map(|r| (s, r))
+        }) {
+            Ok((s, r)) => println!("{name:<34} {:<22} {:>6}  {}", s.source, r.points.len(), s.title),
+            Err(e) => println!("{name:<34} error: {e}"),
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,280 @@
+//! A small line-plot description and its SVG rendering with plotters.
+
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Style {
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// Filled circles (e.g. the thesis's values).
+    Markers,
+}
+
+/// One series of a plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend entry.
+    pub name: String,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pub style: Style,
+    /// Palette index.
+    pub color: usize,
+}
+
+/// A plot: axes, series, vertical marker lines.
+#[derive(Debug, Clone, Default)]
+pub struct Plot {
+    /// Title.
+    pub title: String,
+    /// X axis label, with its unit.
+    pub x_label: String,
+    /// Y axis label, with its unit.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<Series>,
+    /// Vertical dashed lines (x, palette index): pantograph positions.
+    pub vlines: Vec<(f64, usize)>,
+    /// Vertical grey lines: towers.
+    pub towers: Vec<f64>,
+    /// Logarithmic x axis.
+    pub log_x: bool,
+    /// Logarithmic y axis.
+    pub log_y: bool,
+    /// Y range to show at least (e.g. to include 0).
+    pub y_include: Vec<f64>,
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// The palette colour `i` (cycling).
+fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn tick(v: f64) -> String {
+    if v.abs() < 1e-9 {
+        return "0".into();
+    }
+    let a = v.abs();
+    let s = if a >= 1e5 || a < 1e-3 {
+        format!("{v:.0e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
+    };
+    // Trim trailing zeros of a decimal part.
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+fn bounds(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return if log { (0.1, 10.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        return (lo / 1.3, hi * 1.3);
+    }
+    if hi - lo < 1e-12 * hi.abs().max(1.0) {
+        let d = hi.abs().max(1.0) * 0.05;
+        return (lo - d, hi + d);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+/// The smallest and largest value (positive ones on a log axis), padded
+/// a little on a log axis only.
+fn extent(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() || hi <= lo {
+        return bounds([lo, hi].into_iter(), log);
+    }
+    if log {
+        (lo / 1.05, hi * 1.05)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Renders `plot` to an SVG document.
+pub fn render(plot: &Plot) -> Result<String, String> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (900, 540)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let xs = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let (x0, x1) = extent(xs.chain(plot.vlines.iter().map(|v| v.0)), plot.log_x);
+        let ys = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let (y0, y1) = bounds(ys.chain(plot.y_include.iter().copied()), plot.log_y);
+        match (plot.log_x, plot.log_y) {
+            (false, false) => chart(&root, plot, x0..x1, y0..y1),
+            (true, false) => chart(&root, plot, (x0..x1).log_scale(), y0..y1),
+            (false, true) => chart(&root, plot, x0..x1, (y0..y1).log_scale()),
+            (true, true) => chart(&root, plot, (x0..x1).log_scale(), (y0..y1).log_scale()),
+        }?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(buf)
+}
+
+fn chart<X, Y>(
+    root: &DrawingArea<SVGBackend<'_>, Shift>,
+    plot: &Plot,
+    x: X,
+    y: Y,
+) -> Result<(), String>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let mut c = ChartBuilder::on(root)
+        .caption(&plot.title, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    let fmt = |v: &f64| tick(*v);
+    c.configure_mesh()
+        .x_desc(plot.x_label.as_str())
+        .y_desc(plot.y_label.as_str())
+        .x_label_formatter(&fmt)
+        .y_label_formatter(&fmt)
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    let (ylo, yhi) = {
+        let r = c.plotting_area().get_y_range();
+        (r.start, r.end)
+    };
+    for &t in &plot.towers {
+        c.draw_series(std::iter::once(PathElement::new(
+            vec![(t, ylo), (t, yhi)],
+            RGBColor(170, 170, 170).stroke_width(1),
+        )))
+        .map_err(err)?;
+    }
+    for &(xv, k) in &plot.vlines {
+        c.draw_series(DashedLineSeries::new(
+            vec![(xv, ylo), (xv, yhi)],
+            6,
+            4,
+            color(k).stroke_width(1),
+        ))
+        .map_err(err)?;
+    }
+    for s in &plot.series {
+        let col = color(s.color);
+        match s.style {
+            Style::Line => c
+                .draw_series(LineSeries::new(s.points.iter().copied(), col.stroke_width(2)))
+                .map_err(err)?
+                .label(s.name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))),
+            Style::Dashed => c
+                .draw_series(DashedLineSeries::new(
+                    s.points.iter().copied(),
+                    8,
+                    5,
+                    col.stroke_width(2),
+                ))
+                .map_err(err)?
+                .label(s.name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], col.stroke_width(2))),
+            Style::Markers => c
+                .draw_series(
+                    s.points
+                        .iter()
+                        .map(|&p| Circle::new(p, 5, col.filled())),
+                )
+                .map_err(err)?
+                .label(s.name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled())),
+        };
+    }
+    if !plot.series.is_empty() {
+        c.configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_an_svg() {
+        let plot = Plot {
+            title: "t".into(),
+            x_label: "time (s)".into(),
+            y_label: "force (N)".into(),
+            series: vec![
+                Series {
+                    name: "a".into(),
+                    points: vec![(0.0, 1.0), (1.0, 2.0)],
+                    style: Style::Line,
+                    color: 0,
+                },
+                Series {
+                    name: "b".into(),
+                    points: vec![(0.5, 1.5)],
+                    style: Style::Markers,
+                    color: 1,
+                },
+            ],
+            vlines: vec![(0.5, 0)],
+            towers: vec![0.25],
+            log_y: true,
+            ..Default::default()
+        };
+        let svg = render(&plot).unwrap();
+        assert!(svg.starts_with("<svg"));
+        assert!(svg.contains("time (s)"));
+        assert_eq!(tick(0.5), "0.5");
+        assert_eq!(tick(20000.0), "20000");
+    }
+}

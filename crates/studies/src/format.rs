@@ -1,0 +1,76 @@
+//! Deterministic number formatting: the same number always gives the same
+//! text, whatever the platform or thread count.
+
+/// A number as an axis label: integers without decimals, others with the
+/// shortest representation that round-trips after rounding to 12
+/// significant digits (so 0.1 + 0.2 reads `0.3`).
+pub fn label_number(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let r = round_significant(v, 12);
+    if r == r.trunc() && r.abs() < 1e15 {
+        format!("{}", r as i64)
+    } else {
+        format!("{r}")
+    }
+}
+
+/// Rounds to `digits` significant digits (through the decimal
+/// representation, so the result is the nearest double to the rounded
+/// decimal).
+pub fn round_significant(v: f64, digits: usize) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let text = format!("{:.*e}", digits.saturating_sub(1), v);
+    text.parse().unwrap_or(v)
+}
+
+/// `v` with `digits` decimals; never `-0.00`.
+pub fn fixed(v: f64, digits: usize) -> String {
+    let s = format!("{v:.digits$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+/// A signed percentage with one decimal, e.g. `+4.2%`, `-0.3%`.
+pub fn percent(v: f64) -> String {
+    let s = fixed(v, 1);
+    if s.starts_with('-') {
+        format!("{s}%")
+    } else {
+        format!("+{s}%")
+    }
+}
+
+/// A value for a JSON results file: rounded to 9 significant digits, so
+/// that the files do not depend on the last bits of the arithmetic.
+pub fn json_number(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        serde_json::json!(round_significant(v, 9))
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_and_fixed() {
+        assert_eq!(label_number(135.0), "135");
+        assert_eq!(label_number(0.1 + 0.2), "0.3");
+        assert_eq!(label_number(0.02), "0.02");
+        assert_eq!(label_number(-70000.0), "-70000");
+        assert_eq!(fixed(-0.0001, 2), "0.00");
+        assert_eq!(fixed(-1.005, 1), "-1.0");
+        assert_eq!(percent(2.04), "+2.0%");
+        assert_eq!(percent(-12.36), "-12.4%");
+        assert_eq!(round_significant(123.456789, 4), 123.5);
+    }
+}

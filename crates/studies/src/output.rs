@@ -1,0 +1,266 @@
+//! Writing a result table: `table.md`, `table.csv`, `table.json`, each
+//! atomically (a temporary file in the same folder, then a rename).
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::format::{fixed, percent};
+use crate::tables::{Cell, ResultTable};
+use crate::StudyError;
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so a
+/// reader never sees a half-written file and an interrupted write leaves
+/// the previous file intact.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
+    let io = |e: std::io::Error| StudyError::Io(format!("{}: {e}", path.display()));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| StudyError::Io(format!("{}: no file name", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let mut f = std::fs::File::create(&tmp).map_err(io)?;
+    f.write_all(bytes).and_then(|_| f.sync_all()).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+fn header(table: &ResultTable, a: usize) -> String {
+    let ax = &table.axes[a];
+    match &ax.unit {
+        Some(u) => format!("{} ({u})", ax.name),
+        None => ax.name.clone(),
+    }
+}
+
+fn escape_md(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// The thesis's value and the difference as shown in a cell.
+pub fn comparison(cell: &Cell) -> (String, String) {
+    let Some(t) = &cell.thesis else {
+        return (String::new(), String::new());
+    };
+    let mut shown = t.text.clone();
+    if t.exclude {
+        shown.push_str(" (excl.)");
+    }
+    (shown, verdict(cell, percent))
+}
+
+/// The difference column of a cell: a percentage (formatted by `pct`), or
+/// for a thesis "loss of contact" (or 0) whether ours agrees.
+pub fn verdict(cell: &Cell, pct: fn(f64) -> String) -> String {
+    let loss = cell.thesis.as_ref().is_some_and(|t| t.value.is_none());
+    match (cell.diff_pct, cell.agrees, loss) {
+        (Some(d), _, _) => pct(d),
+        (None, Some(true), true) => "both lose contact".into(),
+        (None, Some(false), true) => "ours keeps contact".into(),
+        (None, Some(true), false) => "equal".into(),
+        (None, Some(false), false) => "differs".into(),
+        _ => String::new(),
+    }
+}
+
+fn ours_shown(cell: &Cell) -> String {
+    if cell.lost_contact {
+        format!("{} (loss of contact)", cell.text)
+    } else {
+        cell.text.clone()
+    }
+}
+
+/// `table.md`: the table with ours, the thesis's and the difference.
+pub fn markdown(table: &ResultTable) -> String {
+    let mut s = String::new();
+    s.push_str(&format!("# {}\n\n", table.title));
+    s.push_str(&format!(
+        "Thesis: {}. Analysis: `{}`. Study file: `studies/{}.json`.\n\n",
+        table.source, table.analysis, table.study
+    ));
+    if !table.description.is_empty() {
+        s.push_str(&table.description);
+        s.push_str("\n\n");
+    }
+    let mut head: Vec<String> = (0..table.axes.len()).map(|a| header(table, a)).collect();
+    let mut align: Vec<&str> = vec!["---"; table.axes.len()];
+    for c in &table.columns {
+        head.push(escape_md(&c.label));
+        align.push("---:");
+        if c.has_thesis {
+            head.push("thesis".into());
+            head.push("diff".into());
+            align.push("---:");
+            align.push("---:");
+        }
+    }
+    if head.is_empty() {
+        head.push("—".into());
+        align.push("---");
+    }
+    s.push_str(&format!("| {} |\n", head.join(" | ")));
+    s.push_str(&format!("|{}|\n", align.join("|")));
+    let mut notes = Vec::new();
+    for r in &table.rows {
+        let mut cells: Vec<String> = r.labels.iter().map(|l| escape_md(l)).collect();
+        for (c, cell) in table.columns.iter().zip(&r.cells) {
+            cells.push(ours_shown(cell));
+            if c.has_thesis {
+                let (t, d) = comparison(cell);
+                let marked = match cell.thesis.as_ref().and_then(|t| t.note.as_ref()) {
+                    Some(n) => {
+                        let k = match notes.iter().position(|x| x == n) {
+                            Some(k) => k,
+                            None => {
+                                notes.push(n.clone());
+                                notes.len() - 1
+                            }
+                        };
+                        format!("{t} [{}]", k + 1)
+                    }
+                    None => t,
+                };
+                cells.push(marked);
+                cells.push(d);
+            }
+        }
+        if cells.is_empty() {
+            cells.push("—".into());
+        }
+        s.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    let errors: Vec<_> = table
+        .rows
+        .iter()
+        .filter_map(|r| r.error.as_ref().map(|e| (r, e)))
+        .collect();
+    if !errors.is_empty() {
+        s.push_str("\nErrors:\n\n");
+        for (r, e) in errors {
+            s.push_str(&format!(
+                "- {}: {}\n",
+                crate::tables::row_description(table, r),
+                escape_md(e)
+            ));
+        }
+    }
+    if !notes.is_empty() {
+        s.push_str("\nNotes:\n\n");
+        for (k, n) in notes.iter().enumerate() {
+            s.push_str(&format!("{}. {n}\n", k + 1));
+        }
+    }
+    if !table.best.is_empty() {
+        s.push_str("\nBest setting (least value):\n\n");
+        for b in &table.best {
+            s.push_str(&format!("- {}\n", best_sentence(b)));
+        }
+    }
+    if !table.figures.is_empty() {
+        s.push_str("\nFigures:\n\n");
+        for (file, title) in &table.figures {
+            s.push_str(&format!("- [{}]({file})\n", escape_md(title)));
+        }
+    }
+    if !table.discussion.is_empty() {
+        s.push_str("\n## Discussion\n\n");
+        for p in &table.discussion {
+            s.push_str(p);
+            s.push_str("\n\n");
+        }
+    } else {
+        s.push('\n');
+    }
+    s.push_str(&format!(
+        "Differences are 100·(ours − thesis)/thesis. Generated by pancat {} \
+         (`pancat run studies/{}.json`); the settings used are in `table.json`.\n",
+        table.pancat_version, table.study
+    ));
+    s
+}
+
+/// One sentence on a best-setting comparison.
+pub fn best_sentence(b: &crate::tables::BestResult) -> String {
+    let group = if b.group.is_empty() {
+        String::new()
+    } else {
+        format!(" at {}", b.group)
+    };
+    let mut s = format!("{}{group}: ours {}", b.column, b.ours);
+    match (&b.thesis, b.agrees) {
+        (Some(t), Some(true)) => s.push_str(&format!(", thesis {t}: the same setting")),
+        (Some(t), Some(false)) => s.push_str(&format!(", thesis {t}: a different setting")),
+        (Some(t), None) => s.push_str(&format!(", thesis {t}")),
+        (None, _) => s.push_str(" (the thesis names no best here)"),
+    }
+    if let Some(src) = &b.thesis_source {
+        if b.thesis.is_some() {
+            s.push_str(&format!(" ({src})"));
+        }
+    }
+    s.push('.');
+    if let Some(o) = &b.ours_overall {
+        s.push_str(&format!(" Over every row we compute: {o}."));
+    }
+    if b.agrees == Some(false) {
+        if let Some(n) = &b.note {
+            s.push_str(&format!(" {n}"));
+        }
+    }
+    s
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// `table.csv`: axis labels, then per column ours, thesis and difference (%).
+pub fn csv(table: &ResultTable) -> String {
+    let mut head: Vec<String> = table.axes.iter().map(|a| a.name.clone()).collect();
+    for c in &table.columns {
+        head.push(c.id.clone());
+        if c.has_thesis {
+            head.push(format!("{}_thesis", c.id));
+            head.push(format!("{}_diff_pct", c.id));
+        }
+    }
+    head.push("error".into());
+    let mut s = head.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",");
+    s.push('\n');
+    for r in &table.rows {
+        let mut f: Vec<String> = r.labels.clone();
+        for (c, cell) in table.columns.iter().zip(&r.cells) {
+            f.push(if r.error.is_some() { String::new() } else { cell.text.replace('—', "") });
+            if c.has_thesis {
+                let t = cell.thesis.as_ref();
+                f.push(t.map(|t| t.text.clone()).unwrap_or_default());
+                f.push(verdict(cell, |d| fixed(d, 1)));
+            }
+        }
+        f.push(r.error.clone().unwrap_or_default());
+        s.push_str(&f.iter().map(|x| csv_field(x)).collect::<Vec<_>>().join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes `table.md`, `table.csv` and `table.json` into `dir`.
+pub fn write_table(dir: &Path, table: &ResultTable) -> Result<(), StudyError> {
+    let mut json = serde_json::to_string_pretty(table)?;
+    json.push('\n');
+    write_atomic(&dir.join("table.json"), json.as_bytes())?;
+    write_atomic(&dir.join("table.csv"), csv(table).as_bytes())?;
+    write_atomic(&dir.join("table.md"), markdown(table).as_bytes())?;
+    Ok(())
+}

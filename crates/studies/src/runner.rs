@@ -1,0 +1,295 @@
+//! Running studies: points in parallel (rayon), catenary modes shared,
+//! finished points cached, results written atomically.
+//!
+//! The results do not depend on the thread count: each point is computed on
+//! its own and the results are put back in the points' order before the
+//! tables are built. A point that fails records its error in its row and
+//! the others go on. Tables are written only once every point is done, so an
+//! interrupted run leaves the previous results intact; the points it had
+//! finished are in the study's cache ([`crate::cache`]) and a rerun computes
+//! only the missing ones.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::analyses::{evaluate, ModesCache};
+use crate::cache::{point_key, PointCache, PointResult, CACHE_FILE};
+use crate::points::{resolve, Resolved};
+use crate::spec::Study;
+use crate::tables::ResultTable;
+use crate::StudyError;
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunnerOptions {
+    /// Ignore (and rewrite) the cache of finished points.
+    pub fresh: bool,
+    /// Compute at most this many missing points, then stop without writing
+    /// the tables (for tests of interruption; `None`: no limit).
+    pub limit: Option<usize>,
+    /// Show a progress bar (only ever on a terminal).
+    pub progress: bool,
+    /// Draw the figures.
+    pub figures: bool,
+    /// Worker threads; `None`: rayon's global pool (one per core, or the
+    /// pool the caller installed).
+    pub threads: Option<usize>,
+}
+
+impl Default for RunnerOptions {
+    fn default() -> Self {
+        RunnerOptions {
+            fresh: false,
+            limit: None,
+            progress: true,
+            figures: true,
+            threads: None,
+        }
+    }
+}
+
+/// What a study run did.
+#[derive(Debug, Clone)]
+pub struct StudyRun {
+    /// The study's name.
+    pub name: String,
+    /// Its results folder.
+    pub dir: PathBuf,
+    /// Number of points.
+    pub points: usize,
+    /// Points computed in this run.
+    pub computed: usize,
+    /// Points taken from the cache.
+    pub reused: usize,
+    /// Points that met an error.
+    pub failed: usize,
+    /// Whether every point is done and the tables were written.
+    pub complete: bool,
+    /// Whether the cache disagreed with a recomputed point and was dropped.
+    pub cache_dropped: bool,
+    /// Figures written.
+    pub figures: Vec<PathBuf>,
+    /// Problems that did not stop the run (figures that could not be drawn).
+    pub warnings: Vec<String>,
+    /// The table, when complete.
+    pub table: Option<ResultTable>,
+}
+
+/// Runs studies, sharing catenary modes between them.
+#[derive(Debug, Default)]
+pub struct Runner {
+    /// Options.
+    pub options: RunnerOptions,
+    /// Modes shared by every point and study of this runner.
+    pub modes: ModesCache,
+    pool: Option<rayon::ThreadPool>,
+}
+
+/// Reads a study file.
+pub fn load_study(path: &Path) -> Result<Study, StudyError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| StudyError::Io(format!("cannot read {}: {e}", path.display())))?;
+    Study::from_json(&text).map_err(|e| e.context(&path.display().to_string()))
+}
+
+/// The study's name: its file stem.
+pub fn study_name(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "study".into())
+}
+
+/// The study files of a folder (`*.json`, not in subfolders), sorted.
+pub fn study_files(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| StudyError::Io(format!("cannot list {}: {e}", dir.display())))?;
+    let mut files: Vec<PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn progress_bar(len: usize, name: &str, wanted: bool) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::hidden());
+    if wanted && std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+        if let Ok(style) =
+            ProgressStyle::with_template("{msg:28} [{bar:30}] {pos}/{len} points ({elapsed})")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(name.to_string());
+    }
+    bar
+}
+
+impl Runner {
+    /// A runner with these options.
+    pub fn new(options: RunnerOptions) -> Result<Self, StudyError> {
+        let pool = match options.threads {
+            Some(0) => return Err(StudyError::Invalid("threads: must be at least 1".into())),
+            Some(n) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| StudyError::Io(format!("cannot start {n} threads: {e}")))?,
+            ),
+            None => None,
+        };
+        Ok(Runner {
+            options,
+            modes: ModesCache::default(),
+            pool,
+        })
+    }
+
+    fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(p) => p.install(f),
+            None => f(),
+        }
+    }
+
+    /// Runs one study file and writes its results to `results_root/<name>/`.
+    pub fn run_study(&self, path: &Path, results_root: &Path) -> Result<StudyRun, StudyError> {
+        let study = load_study(path)?;
+        let name = study_name(path);
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let resolved = resolve(&study, dir).map_err(|e| e.context(&path.display().to_string()))?;
+        self.run_resolved(&name, &study, &resolved, &results_root.join(&name))
+    }
+
+    /// Runs a resolved study, writing into `out`.
+    pub fn run_resolved(
+        &self,
+        name: &str,
+        study: &Study,
+        resolved: &Resolved,
+        out: &Path,
+    ) -> Result<StudyRun, StudyError> {
+        let io = |e: std::io::Error| StudyError::Io(format!("{}: {e}", out.display()));
+        std::fs::create_dir_all(out).map_err(io)?;
+        let keys: Vec<String> = resolved
+            .points
+            .iter()
+            .map(|p| point_key(&p.system, &p.analysis))
+            .collect();
+        let mut cache = PointCache::open(&out.join(CACHE_FILE), self.options.fresh).map_err(io)?;
+        let eval = |i: usize| -> PointResult {
+            let p = &resolved.points[i];
+            evaluate(&p.system, &p.analysis, &self.modes)
+        };
+        // Spot check: recompute one cached point; a disagreement means the
+        // model changed since the cache was written.
+        let mut cache_dropped = false;
+        if let Some(i) = (0..keys.len()).find(|&i| cache.get(&keys[i]).is_some()) {
+            if cache.get(&keys[i]) != Some(&eval(i)) {
+                cache.clear().map_err(io)?;
+                cache_dropped = true;
+            }
+        }
+        let mut missing: Vec<usize> = (0..keys.len())
+            .filter(|&i| cache.get(&keys[i]).is_none())
+            .collect();
+        let reused = keys.len() - missing.len();
+        let limited = self.options.limit.is_some_and(|l| l < missing.len());
+        if let Some(l) = self.options.limit {
+            missing.truncate(l);
+        }
+        let bar = progress_bar(missing.len(), name, self.options.progress);
+        let append_errors = AtomicUsize::new(0);
+        let fresh: Vec<(usize, PointResult)> = self.install(|| {
+            missing
+                .par_iter()
+                .map(|&i| {
+                    let r = eval(i);
+                    if cache.append(&keys[i], &r).is_err() {
+                        append_errors.fetch_add(1, Ordering::Relaxed);
+                    }
+                    bar.inc(1);
+                    (i, r)
+                })
+                .collect()
+        });
+        bar.finish_and_clear();
+        let mut run = StudyRun {
+            name: name.to_string(),
+            dir: out.to_path_buf(),
+            points: keys.len(),
+            computed: fresh.len(),
+            reused,
+            failed: 0,
+            complete: false,
+            cache_dropped,
+            figures: Vec::new(),
+            warnings: Vec::new(),
+            table: None,
+        };
+        if append_errors.load(Ordering::Relaxed) > 0 {
+            run.warnings
+                .push("some finished points could not be written to the cache".into());
+        }
+        if limited {
+            return Ok(run);
+        }
+        let mut results: Vec<Option<PointResult>> = vec![None; keys.len()];
+        for (i, r) in fresh {
+            results[i] = Some(r);
+        }
+        let results: Vec<PointResult> = results
+            .into_iter()
+            .enumerate()
+            .map(|(i, r)| {
+                r.or_else(|| cache.get(&keys[i]).cloned())
+                    .unwrap_or_else(|| Err("point not computed".into()))
+            })
+            .collect();
+        run.failed = results.iter().filter(|r| r.is_err()).count();
+        let table = crate::tables::build(name, study, resolved, &results)?;
+        crate::output::write_table(out, &table)?;
+        if self.options.figures {
+            let drawn = crate::figures::draw_all(study, resolved, &table, out, &self.modes);
+            for d in drawn {
+                match d {
+                    Ok(p) => run.figures.push(p),
+                    Err(e) => run.warnings.push(format!("figure: {e}")),
+                }
+            }
+            remove_stale_figures(out, &run.figures);
+        }
+        run.complete = true;
+        run.table = Some(table);
+        Ok(run)
+    }
+
+    /// Runs every study of `studies_dir` and writes `results_root/README.md`.
+    pub fn run_all(&self, studies_dir: &Path, results_root: &Path) -> Result<Vec<StudyRun>, StudyError> {
+        let mut runs = Vec::new();
+        for f in study_files(studies_dir)? {
+            runs.push(self.run_study(&f, results_root)?);
+        }
+        if runs.iter().all(|r| r.complete) {
+            crate::index::write_index(studies_dir, results_root)?;
+        }
+        Ok(runs)
+    }
+}
+
+/// Removes SVG files of `dir` that this run did not draw.
+fn remove_stale_figures(dir: &Path, drawn: &[PathBuf]) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in rd.flatten() {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "svg") && !drawn.contains(&p) {
+            let _ = std::fs::remove_file(&p);
+        }
+    }
+}
