@@ -12,9 +12,10 @@
 //! [`crate::contact`] for why that is accurate enough).
 
 use crate::pantograph::{Stop, PANTOGRAPH_STATES};
-use crate::system::System;
+use crate::system::{ContactShapes, System};
 
-/// Scratch space for RK4 on one system.
+/// Scratch space for RK4 on one system. The shapes it caches belong to the
+/// system it was made for: use one `Rk4` per system.
 #[derive(Debug, Clone)]
 pub struct Rk4 {
     k1: Vec<f64>,
@@ -24,6 +25,11 @@ pub struct Rk4 {
     stage: Vec<f64>,
     phi: Vec<f64>,
     contacts: Vec<Option<(f64, f64)>>,
+    start: ContactShapes,
+    middle: ContactShapes,
+    end: ContactShapes,
+    /// Time at which `start` holds the shapes (the last step's end).
+    start_time: Option<f64>,
 }
 
 impl Rk4 {
@@ -38,6 +44,10 @@ impl Rk4 {
             stage: vec![0.0; n],
             phi: vec![0.0; system.n_modes()],
             contacts: vec![None; system.pantographs.len()],
+            start: ContactShapes::new(system),
+            middle: ContactShapes::new(system),
+            end: ContactShapes::new(system),
+            start_time: None,
         }
     }
 
@@ -59,7 +69,14 @@ impl Rk4 {
         y: &[f64],
         stops: &[Stop],
     ) -> &[Option<(f64, f64)>] {
-        sys.derivatives(t, y, stops, &mut self.k1, &mut self.phi, &mut self.contacts);
+        // The previous step's last stage looked the shapes up at this time already.
+        let cached = self
+            .start_time
+            .is_some_and(|s| (s - t).abs() <= 1e-12 * t.abs().max(1.0));
+        if !cached {
+            self.start.fill(sys, t);
+        }
+        sys.derivatives(y, stops, &self.start, &mut self.k1, &mut self.contacts);
         &self.contacts
     }
 
@@ -67,22 +84,22 @@ impl Rk4 {
     pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
         let h2 = 0.5 * dt;
         let c = &mut self.contacts;
+        self.middle.fill(sys, t + h2);
+        self.end.fill(sys, t + dt);
         axpy(&mut self.stage, y, h2, &self.k1);
-        sys.derivatives(t + h2, &self.stage, stops, &mut self.k2, &mut self.phi, c);
+        sys.derivatives(&self.stage, stops, &self.middle, &mut self.k2, c);
         axpy(&mut self.stage, y, h2, &self.k2);
-        sys.derivatives(t + h2, &self.stage, stops, &mut self.k3, &mut self.phi, c);
+        sys.derivatives(&self.stage, stops, &self.middle, &mut self.k3, c);
         axpy(&mut self.stage, y, dt, &self.k3);
-        sys.derivatives(t + dt, &self.stage, stops, &mut self.k4, &mut self.phi, c);
+        sys.derivatives(&self.stage, stops, &self.end, &mut self.k4, c);
         let h6 = dt / 6.0;
-        for ((((yi, a), b), c), d) in y
-            .iter_mut()
-            .zip(&self.k1)
-            .zip(&self.k2)
-            .zip(&self.k3)
-            .zip(&self.k4)
-        {
-            *yi += h6 * (a + 2.0 * (b + c) + d);
+        let m = y.len();
+        let (k1, k2, k3, k4) = (&self.k1[..m], &self.k2[..m], &self.k3[..m], &self.k4[..m]);
+        for i in 0..m {
+            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
+        std::mem::swap(&mut self.start, &mut self.end);
+        self.start_time = Some(t + dt);
         self.update_stops(sys, t + dt, y, stops);
     }
 
@@ -105,7 +122,9 @@ impl Rk4 {
 /// out = y + a·k
 #[inline]
 fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + a * ki;
+    let m = out.len();
+    let (y, k) = (&y[..m], &k[..m]);
+    for i in 0..m {
+        out[i] = y[i] + a * k[i];
     }
 }

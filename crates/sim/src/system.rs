@@ -355,56 +355,100 @@ impl System {
         ))
     }
 
-    /// The right-hand side dy/dt at time `t`. `stops` holds each
-    /// pantograph's stop state; `phi` is scratch of length N; each
-    /// pantograph's (wire displacement, compression) at `t` is written into
-    /// `contacts` (`None` while it is not under the catenary). Allocation-free.
+    /// The right-hand side dy/dt for state `y`, with the mode shapes at the
+    /// pantographs' positions at that time in `shapes` (see
+    /// [`ContactShapes::fill`]). `stops` holds each pantograph's stop state;
+    /// each pantograph's (wire displacement, compression) is written into
+    /// `contacts` (`None` while it is not under the catenary). Allocation-free;
+    /// O(N) per pantograph.
     pub fn derivatives(
         &self,
-        t: f64,
         y: &[f64],
         stops: &[Stop],
+        shapes: &ContactShapes,
         out: &mut [f64],
-        phi: &mut [f64],
         contacts: &mut [Option<(f64, f64)>],
     ) {
         let n = self.n_modes();
-        let (z, rest) = y.split_at(n);
-        let zd = &rest[..n];
+        let (z, zd) = (&y[..n], &y[n..2 * n]);
         {
+            // Equal-length slices: no bounds checks, and the loop vectorises.
+            let (q, k, c) = (
+                &self.sag_force[..n],
+                &self.stiffness[..n],
+                &self.damping[..n],
+            );
             let (dz, dzd) = out[..2 * n].split_at_mut(n);
             dz.copy_from_slice(zd);
-            for ((((d, q), k), c), (zi, vi)) in dzd
-                .iter_mut()
-                .zip(&self.sag_force)
-                .zip(&self.stiffness)
-                .zip(&self.damping)
-                .zip(z.iter().zip(zd))
-            {
-                *d = q - k * zi - c * vi;
+            for i in 0..n {
+                dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i];
             }
         }
         for (p, pant) in self.pantographs.iter().enumerate() {
             let off = 2 * n + PANTOGRAPH_STATES * p;
-            let contact = self.contact(p, t, y, phi);
-            contacts[p] = contact;
-            match contact {
-                None => out[off..off + PANTOGRAPH_STATES].fill(0.0),
-                Some((_, compression)) => {
-                    let force = contact::contact_force(compression);
-                    if force > 0.0 {
-                        for (d, ph) in out[n..2 * n].iter_mut().zip(phi.iter()) {
-                            *d += force * ph;
-                        }
-                    }
-                    pant.derivatives(
-                        &y[off..off + PANTOGRAPH_STATES],
-                        force,
-                        stops[p],
-                        &mut out[off..off + PANTOGRAPH_STATES],
-                    );
+            let Some(phi) = shapes.of(p) else {
+                contacts[p] = None;
+                out[off..off + PANTOGRAPH_STATES].fill(0.0);
+                continue;
+            };
+            let s = &y[off..off + PANTOGRAPH_STATES];
+            let y_cat = crate::catenary::modes::dot(phi, z);
+            let compression =
+                contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat);
+            contacts[p] = Some((y_cat, compression));
+            let force = contact::contact_force(compression);
+            if force > 0.0 {
+                let (dzd, phi) = (&mut out[n..2 * n], &phi[..n]);
+                for i in 0..n {
+                    dzd[i] += force * phi[i];
                 }
             }
+            pant.derivatives(s, force, stops[p], &mut out[off..off + PANTOGRAPH_STATES]);
+        }
+    }
+}
+
+/// The kept modes' contact-wire shapes φ_i at every pantograph's position at
+/// one time: what the right-hand side needs from the shape table. RK4's two
+/// middle stages share one position, and a step's last stage is the next
+/// step's first, so a step needs two table look-ups, not four.
+#[derive(Debug, Clone)]
+pub struct ContactShapes {
+    n: usize,
+    phi: Vec<f64>,
+    under: Vec<bool>,
+}
+
+impl ContactShapes {
+    /// Storage for `sys`'s pantographs and modes.
+    pub fn new(sys: &System) -> Self {
+        let p = sys.pantographs.len();
+        ContactShapes {
+            n: sys.n_modes(),
+            phi: vec![0.0; p * sys.n_modes()],
+            under: vec![false; p],
+        }
+    }
+
+    /// Looks the shapes up at every pantograph's position at time `t`.
+    pub fn fill(&mut self, sys: &System, t: f64) {
+        let n = self.n;
+        for (p, under) in self.under.iter_mut().enumerate() {
+            let x = sys.position(p, t);
+            *under = sys.under_catenary(x);
+            if *under {
+                sys.modes.table().eval(x, &mut self.phi[p * n..(p + 1) * n]);
+            }
+        }
+    }
+
+    /// The shapes at pantograph `p`, if it is under the catenary.
+    #[inline]
+    pub fn of(&self, p: usize) -> Option<&[f64]> {
+        if self.under[p] {
+            Some(&self.phi[p * self.n..(p + 1) * self.n])
+        } else {
+            None
         }
     }
 }

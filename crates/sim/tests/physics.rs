@@ -136,17 +136,11 @@ fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     // At rest and before the pantograph arrives, nothing moves: the derivatives vanish.
     let y = sys.initial_state();
     let mut out = vec![0.0; y.len()];
-    let mut phi = vec![0.0; sys.n_modes()];
     spec.pantographs[0].start_position = -10.0;
     let away = System::from_spec(&spec).unwrap();
-    away.derivatives(
-        0.0,
-        &y,
-        &[Default::default()],
-        &mut out,
-        &mut phi,
-        &mut [None],
-    );
+    let mut shapes = pancat_sim::system::ContactShapes::new(&away);
+    shapes.fill(&away, 0.0);
+    away.derivatives(&y, &[Default::default()], &shapes, &mut out, &mut [None]);
     assert!(out.iter().all(|v| v.abs() < 1e-9), "{out:?}");
     let _ = simulate(&sys, &RunOptions::default()).unwrap();
 }

@@ -64,15 +64,11 @@ impl ShapeTable {
         let (j, [h00, h10, h01, h11]) = self.weights(x);
         let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
         let (p0, d0, p1, d1) = (&row[..n], &row[n..2 * n], &row[2 * n..3 * n], &row[3 * n..]);
-        let (out, z) = (&mut out[..n], &z[..n]);
-        // Four partial sums break the dependency chain of the dot product.
-        let mut acc = [0.0; 4];
+        let out = &mut out[..n];
         for i in 0..n {
-            let v = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
-            out[i] = v;
-            acc[i % 4] += v * z[i];
+            out[i] = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
         }
-        (acc[0] + acc[1]) + (acc[2] + acc[3])
+        dot(out, z)
     }
 
     /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
@@ -116,6 +112,26 @@ pub struct Modes {
 
 /// Iteration cap for the symmetric eigen-solver (it has none by default).
 const EIGEN_MAX_ITERATIONS: usize = 100_000;
+
+/// Σ a_i b_i with four partial sums (breaks the dependency chain of the
+/// additions; the order is fixed, so results are reproducible).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    for k in 0..ra.len() {
+        acc[k] += ra[k] * rb[k];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
 
 /// sin(mθ) and cos(mθ) for m = 1..=M from one `sin_cos` by the angle-addition
 /// recurrence (rounding error grows like m·ε: below 1e-12 for M ≤ 1000).
