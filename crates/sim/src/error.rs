@@ -47,28 +47,77 @@ pub fn invalid(field: impl Into<String>, rule: impl Into<String>) -> SimError {
     }
 }
 
-/// `value` must be finite and strictly positive.
+/// The largest magnitude accepted for any physical input (well inside the
+/// range where the model's arithmetic stays exact enough).
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// A number as messages print it: plain, or in e-notation when very large or small.
+pub fn fmt_value(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// `value` must be at most `hi`.
+pub fn at_most(field: &str, value: f64, hi: f64, unit: &str) -> Result<(), SimError> {
+    if value <= hi {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!(
+                "must be at most {} {unit}, got {}",
+                fmt_value(hi),
+                fmt_value(value)
+            ),
+        ))
+    }
+}
+
+fn bounded(field: &str, value: f64) -> Result<(), SimError> {
+    if value.abs() <= MAX_MAGNITUDE {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!(
+                "must be at most {MAX_MAGNITUDE:e} in magnitude, got {}",
+                fmt_value(value)
+            ),
+        ))
+    }
+}
+
+/// `value` must be finite and strictly positive (and at most [`MAX_MAGNITUDE`]).
 pub fn positive(field: &str, value: f64) -> Result<(), SimError> {
     if value.is_finite() && value > 0.0 {
-        Ok(())
+        bounded(field, value)
     } else {
-        Err(invalid(field, format!("must be > 0, got {value}")))
+        Err(invalid(
+            field,
+            format!("must be > 0, got {}", fmt_value(value)),
+        ))
     }
 }
 
-/// `value` must be finite and not negative.
+/// `value` must be finite and not negative (and at most [`MAX_MAGNITUDE`]).
 pub fn non_negative(field: &str, value: f64) -> Result<(), SimError> {
     if value.is_finite() && value >= 0.0 {
-        Ok(())
+        bounded(field, value)
     } else {
-        Err(invalid(field, format!("must be >= 0, got {value}")))
+        Err(invalid(
+            field,
+            format!("must be >= 0, got {}", fmt_value(value)),
+        ))
     }
 }
 
-/// `value` must be finite.
+/// `value` must be finite (and at most [`MAX_MAGNITUDE`] in magnitude).
 pub fn finite(field: &str, value: f64) -> Result<(), SimError> {
     if value.is_finite() {
-        Ok(())
+        bounded(field, value)
     } else {
         Err(invalid(field, format!("must be finite, got {value}")))
     }

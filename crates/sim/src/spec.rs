@@ -23,7 +23,7 @@ pub struct SystemSpec {
     pub catenary: CatenarySpec,
     /// The pantographs running under it (at least one), all at the same speed.
     pub pantographs: Vec<PantographSpec>,
-    /// Train speed, km/h (0: a standing pantograph, e.g. for a static or shaker test).
+    /// Train speed, km/h, 0 to 1000 (0: a standing pantograph, e.g. for a static or shaker test).
     pub speed_kmh: f64,
     /// Run length, s. Default 3.0.
     #[serde(default = "default_duration")]
@@ -161,7 +161,7 @@ pub struct CatenarySpec {
     /// Towers at explicit positions. Default none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub towers: Vec<PointSpringSpec>,
-    /// Number of sine terms M per wire (the model has 2M degrees of freedom).
+    /// Number of sine terms M per wire, 1 to 500 (the model has 2M degrees of freedom).
     pub sine_terms: usize,
     /// Modes kept for the simulation. Default `lower_half`.
     #[serde(default)]

@@ -41,6 +41,11 @@ pub struct System {
     sag_force: Vec<f64>,
 }
 
+/// Fastest train accepted, km/h.
+pub const MAX_SPEED_KMH: f64 = 1000.0;
+/// Most RK4 steps a run may take.
+pub const MAX_STEPS: usize = 100_000_000;
+
 /// When a pantograph starting at `x0` (m) at `speed` (m/s) is under a
 /// catenary of `length` (m) during a run of `duration` (s): (entry, exit), s.
 pub fn time_under_catenary(x0: f64, speed: f64, length: f64, duration: f64) -> (f64, f64) {
@@ -114,8 +119,15 @@ impl System {
             ));
         }
         crate::error::non_negative("speed_kmh", spec.speed_kmh)?;
+        crate::error::at_most("speed_kmh", spec.speed_kmh, MAX_SPEED_KMH, "km/h")?;
         positive("duration", spec.duration)?;
         positive("time_step", spec.time_step)?;
+        let steps = (spec.duration / spec.time_step).round();
+        if steps > MAX_STEPS as f64 {
+            return Err(SimError::Resource(format!(
+                "duration / time_step = {steps:e} steps, more than the {MAX_STEPS:e} a run may take"
+            )));
+        }
         if spec.time_step > spec.duration {
             return Err(invalid(
                 "time_step",
@@ -171,6 +183,15 @@ impl System {
                 ));
             }
             let (entry, exit) = time_under_catenary(p.start_position, speed, length, spec.duration);
+            if entry >= spec.duration {
+                return Err(invalid(
+                    format!("pantographs[{i}].start_position"),
+                    format!(
+                        "{} m behind the catenary, it arrives at {entry:.4} s, after the run ends ({} s)",
+                        -p.start_position, spec.duration
+                    ),
+                ));
+            }
             let from = entry + start;
             let to = end.map_or(exit, |e| (entry + e).min(exit));
             if from >= to {
@@ -190,7 +211,7 @@ impl System {
             .zip(&modes.sag_displacement)
             .map(|(k, z)| k * z)
             .collect();
-        let steps = (spec.duration / spec.time_step).round() as usize;
+        let steps = steps as usize;
         let mut sys = System {
             name: spec.name.clone().unwrap_or_else(|| "system".into()),
             modes,

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{invalid, non_negative, positive, SimError};
+use crate::error::{at_most, invalid, non_negative, positive, SimError};
 use crate::spec::{CatenarySpec, DropperPlacement, ModeSelection, PointSpringSpec, WireSpec};
 
 /// A wire's properties (tension N, density kg/m, bending stiffness N·m²).
@@ -48,12 +48,27 @@ pub struct Catenary {
     pub sag: f64,
 }
 
-/// Largest number of sine terms accepted (the eigenproblem is 2M × 2M).
-pub const MAX_SINE_TERMS: usize = 1000;
+/// Largest number of sine terms accepted (the eigenproblem is 2M × 2M, dense).
+pub const MAX_SINE_TERMS: usize = 500;
+/// Longest catenary accepted, m.
+pub const MAX_LENGTH: f64 = 1e5;
+/// Smallest wire density accepted, kg/m.
+pub const MIN_DENSITY: f64 = 1e-6;
+/// Most droppers and towers accepted, together.
+pub const MAX_POINT_SPRINGS: usize = 10_000;
 
 fn wire(spec: &WireSpec, field: &str) -> Result<Wire, SimError> {
     positive(&format!("{field}.tension"), spec.tension)?;
     positive(&format!("{field}.density"), spec.density)?;
+    if spec.density < MIN_DENSITY {
+        return Err(invalid(
+            format!("{field}.density"),
+            format!(
+                "must be at least {MIN_DENSITY:e} kg/m, got {:e}",
+                spec.density
+            ),
+        ));
+    }
     non_negative(
         &format!("{field}.bending_stiffness"),
         spec.bending_stiffness,
@@ -104,6 +119,7 @@ impl Catenary {
             }
         };
         positive(&f("length"), spec.length)?;
+        at_most(&f("length"), spec.length, MAX_LENGTH, "m")?;
         let length = spec.length;
         let messenger = wire(&spec.messenger, &f("messenger"))?;
         let contact_wire = wire(&spec.contact_wire, &f("contact_wire"))?;
@@ -126,11 +142,32 @@ impl Catenary {
             ));
         }
         non_negative(&f("sag"), spec.sag)?;
+        at_most(
+            &f("sag"),
+            spec.sag,
+            0.1 * spec.length,
+            "m (a tenth of the length)",
+        )?;
         let mut droppers = springs(&spec.droppers, length, &f("droppers"))?;
         let mut towers = springs(&spec.towers, length, &f("towers"))?;
         if let Some(layout) = &spec.layout {
             if layout.spans == 0 {
                 return Err(invalid(f("layout.spans"), "must be >= 1, got 0"));
+            }
+            if layout.spans > MAX_POINT_SPRINGS {
+                return Err(invalid(
+                    f("layout.spans"),
+                    format!("must be at most {MAX_POINT_SPRINGS}, got {}", layout.spans),
+                ));
+            }
+            if layout.droppers_per_span > MAX_POINT_SPRINGS / layout.spans {
+                return Err(invalid(
+                    f("layout.droppers_per_span"),
+                    format!(
+                        "{} spans of {} droppers exceed the {MAX_POINT_SPRINGS} droppers accepted",
+                        layout.spans, layout.droppers_per_span
+                    ),
+                ));
             }
             positive(&f("layout.dropper_stiffness"), layout.dropper_stiffness)?;
             positive(&f("layout.tower_stiffness"), layout.tower_stiffness)?;
@@ -158,6 +195,15 @@ impl Catenary {
                     }
                 }
             }
+        }
+        if droppers.len() + towers.len() > MAX_POINT_SPRINGS {
+            return Err(invalid(
+                f("droppers"),
+                format!(
+                    "{} droppers and towers exceed the {MAX_POINT_SPRINGS} accepted",
+                    droppers.len() + towers.len()
+                ),
+            ));
         }
         droppers.sort_by(|a, b| a.position.total_cmp(&b.position));
         towers.sort_by(|a, b| a.position.total_cmp(&b.position));
