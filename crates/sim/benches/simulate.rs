@@ -7,7 +7,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
 
 fn baseline(m: usize) -> SystemSpec {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../studies/systems/baseline.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../studies/systems/baseline.json"
+    );
     let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
     spec.catenary.sine_terms = m;
     spec

@@ -31,9 +31,21 @@ fn table_3_3_baseline_versus_speed() {
         spec.speed_kmh = speed;
         let m = run(&spec);
         let p = m.peak_uplift;
-        assert!(within(m.delta_f, delta_f, 0.05), "{speed} km/h: ΔF {} vs {delta_f}", m.delta_f);
-        assert!(within(p.time, time, 0.03), "{speed} km/h: time {} vs {time}", p.time);
-        assert!(within(p.position, location, 0.03), "{speed} km/h: x {} vs {location}", p.position);
+        assert!(
+            within(m.delta_f, delta_f, 0.05),
+            "{speed} km/h: ΔF {} vs {delta_f}",
+            m.delta_f
+        );
+        assert!(
+            within(p.time, time, 0.03),
+            "{speed} km/h: time {} vs {time}",
+            p.time
+        );
+        assert!(
+            within(p.position, location, 0.03),
+            "{speed} km/h: x {} vs {location}",
+            p.position
+        );
         assert!(
             within(p.displacement, displacement, 0.05),
             "{speed} km/h: uplift {} vs {displacement}",
@@ -61,7 +73,10 @@ fn baseline_loses_contact_between_172_and_180_kmh() {
             lo = mid;
         }
     }
-    assert!((172.0..=180.0).contains(&hi), "onset at {hi} km/h (thesis: 175)");
+    assert!(
+        (172.0..=180.0).contains(&hi),
+        "onset at {hi} km/h (thesis: 175)"
+    );
 }
 
 #[test]
@@ -88,7 +103,10 @@ fn contact_force_converges_with_step() {
             fine.delta_f
         );
         let dt_sep = (coarse.separations.total_time - fine.separations.total_time).abs();
-        assert!(dt_sep < 1e-3, "{speed} km/h: separation time differs by {dt_sep} s");
+        assert!(
+            dt_sep < 1e-3,
+            "{speed} km/h: separation time differs by {dt_sep} s"
+        );
     }
 }
 
@@ -117,7 +135,9 @@ fn histories_and_metrics_agree() {
     assert_eq!(r.snapshots[1].contact_wire.len(), 101);
     // The snapshot at 1.0 s sees the pantograph at x = V·t.
     assert!((r.snapshots[1].pantographs[0] - 170.0 / 3.6).abs() < 1e-9);
-    assert!(h.to_csv().starts_with("t,pantograph,x,y_cat,y_head,y_frame,f_contact,f_actuator\n"));
+    assert!(h
+        .to_csv()
+        .starts_with("t,pantograph,x,y_cat,y_head,y_frame,f_contact,f_actuator\n"));
 }
 
 #[test]
@@ -138,7 +158,10 @@ fn a_second_pantograph_takes_no_part_until_it_arrives() {
     let arrival = 130.0 / (150.0 / 3.6);
     let before = |r: &pancat_sim::RunReport| -> Vec<f64> {
         let h = r.history.as_ref().unwrap();
-        h.of(0).filter(|s| s.t < arrival).map(|s| s.f_contact).collect()
+        h.of(0)
+            .filter(|s| s.t < arrival)
+            .map(|s| s.f_contact)
+            .collect()
     };
     assert_eq!(before(&single), before(&double));
     let h = double.history.as_ref().unwrap();

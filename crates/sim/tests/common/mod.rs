@@ -5,7 +5,10 @@ use pancat_sim::SystemSpec;
 
 /// The thesis's system files shipped under `studies/systems/`.
 pub fn system(name: &str) -> SystemSpec {
-    let path = format!("{}/../../studies/systems/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../studies/systems/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     SystemSpec::from_json(&text).unwrap()
 }
