@@ -1,10 +1,424 @@
-//! `pancat lqr` (being written).
+//! `pancat lqr`: LQR and structured feedback design for the active
+//! pantograph (thesis Section 3.6), or the solution of a general Riccati
+//! equation.
+//!
+//! The input file is one of:
+//!
+//! * a **design file** ([`pancat_lqr::design`] documents it): a pantograph,
+//!   k_ave, Q, R, optionally a gain structure and gains to compare. Prints
+//!   the full-state gains in the thesis's convention
+//!   F_act = −(C1 y_h + C2 ẏ_h + C3 y_f + C4 ẏ_f), the closed-loop poles,
+//!   the cost and the Riccati residual, and for a structured design its
+//!   gains and cost ratio. `--write-system OUT.json --system BASE.json`
+//!   writes the gains (structured when there is a structure, else
+//!   full-state; `--gains` chooses) into BASE's pantograph feedback.
+//! * a **Riccati problem**: an object with `"a"`, `"b"`, `"q"`, `"r"` and
+//!   optionally `"n"`, each a row-major array of rows, for
+//!   AᵀX + XA − (XB + N)R⁻¹(BᵀX + Nᵀ) + Q = 0. Prints X, K = R⁻¹(BᵀX + Nᵀ),
+//!   the poles of A − BK and the relative residual.
+//!
+//! `--json` prints one JSON object instead of text.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use pancat_lqr::design::{pair, rows_to_matrix, DesignReport, DesignSpec};
+use pancat_lqr::nalgebra::DMatrix;
+use pancat_lqr::{care, LqrProblem};
+use serde::{Deserialize, Serialize};
 
 /// Arguments of `pancat lqr`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// A design file, or a Riccati problem {"a", "b", "q", "r"[, "n"]} (JSON).
+    pub file: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a copy of `--system` with the designed gains as its
+    /// pantograph's `feedback` to this file (design files only).
+    #[arg(long, value_name = "OUT.json", requires = "system")]
+    pub write_system: Option<PathBuf>,
+    /// The system file to copy for `--write-system`.
+    #[arg(long, value_name = "BASE.json", requires = "write_system")]
+    pub system: Option<PathBuf>,
+    /// Which pantograph of `--system` gets the gains.
+    #[arg(long, default_value_t = 0)]
+    pub pantograph_index: usize,
+    /// Also solve the design (or Riccati problem) as an SDP with clarabel
+    /// and report the agreement (needs a build with `--features sdp`).
+    #[arg(long)]
+    pub sdp: bool,
+    /// Which gains `--write-system` writes: `structured` (default when the
+    /// design has a structure) or `full`.
+    #[arg(long, value_parser = ["full", "structured"])]
+    pub gains: Option<String>,
+}
+
+/// A general Riccati problem.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RiccatiFile {
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    q: Vec<Vec<f64>>,
+    r: Vec<Vec<f64>>,
+    #[serde(default)]
+    n: Option<Vec<Vec<f64>>>,
+}
+
+/// The JSON answer to a Riccati problem.
+#[derive(Debug, Serialize)]
+struct RiccatiReport {
+    /// The stabilising solution, rows.
+    x: Vec<Vec<f64>>,
+    /// K = R⁻¹(BᵀX + Nᵀ), rows.
+    k: Vec<Vec<f64>>,
+    /// Poles of A − BK, [re, im].
+    closed_loop_poles: Vec<[f64; 2]>,
+    relative_residual: f64,
+    /// −max Re λ(A − BK), 1/s.
+    stability_margin: f64,
+    sign_iterations: usize,
+    newton_steps: usize,
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`pancat lqr` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(&args.file)
+        .with_context(|| format!("reading {}", args.file.display()))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("in {}", args.file.display()))?;
+    if value.get("a").is_some() {
+        if args.write_system.is_some() {
+            bail!("--write-system needs a design file, not a Riccati problem");
+        }
+        return run_riccati(value, args.json)
+            .with_context(|| format!("in {}", args.file.display()));
+    }
+    let spec: DesignSpec =
+        serde_json::from_value(value).with_context(|| format!("in {}", args.file.display()))?;
+    let base_dir = args.file.parent();
+    let report = pancat_lqr::run_design(&spec, base_dir)
+        .with_context(|| format!("design {}", args.file.display()))?;
+    let sdp = if args.sdp {
+        let dp = pancat_lqr::design::design_problem(&spec, base_dir)?;
+        let k = DMatrix::from_row_slice(1, report.full_state.gains.len(), &report.full_state.gains);
+        Some(sdp_check(&dp.problem, &k)?)
+    } else {
+        None
+    };
+    if args.json {
+        let mut v = serde_json::to_value(&report)?;
+        if let Some(s) = &sdp {
+            v["sdp"] = serde_json::to_value(s)?;
+        }
+        emit(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+    } else {
+        let mut text = design_text(&report);
+        if let Some(s) = &sdp {
+            text.push_str(&sdp_text(s));
+        }
+        emit(&text)?;
+    }
+    if let (Some(out), Some(base)) = (&args.write_system, &args.system) {
+        write_system(&report, &spec, base_dir, out, base, &args)?;
+    }
+    Ok(())
+}
+
+/// The SDP cross-check of a gain.
+#[derive(Debug, Serialize)]
+struct SdpCheck {
+    /// The SDP's gain, rows.
+    k: Vec<Vec<f64>>,
+    /// ‖K_sdp − K‖_F / ‖K‖_F.
+    relative_difference: f64,
+    /// Clarabel's status.
+    status: String,
+    iterations: u32,
+    /// Riccati relative residual of the SDP's X.
+    relative_residual: f64,
+}
+
+#[cfg(feature = "sdp")]
+fn sdp_check(p: &LqrProblem, k: &DMatrix<f64>) -> anyhow::Result<SdpCheck> {
+    let s = pancat_lqr::sdp::lqr_sdp(p, &pancat_lqr::sdp::SdpOptions::default())?;
+    Ok(SdpCheck {
+        relative_difference: (&s.k - k).norm() / k.norm(),
+        k: rows(&s.k),
+        status: s.status,
+        iterations: s.iterations,
+        relative_residual: s.relative_residual,
+    })
+}
+
+#[cfg(not(feature = "sdp"))]
+fn sdp_check(_p: &LqrProblem, _k: &DMatrix<f64>) -> anyhow::Result<SdpCheck> {
+    bail!("--sdp: this pancat was built without the `sdp` feature (cargo build --features sdp)")
+}
+
+fn sdp_text(s: &SdpCheck) -> String {
+    let k: Vec<String> = s.k.iter().flatten().map(|v| format!("{v:.4}")).collect();
+    format!(
+        "SDP cross-check (clarabel, {} in {} iterations): K = [{}], relative difference {:.2e}, residual {:.2e}\n",
+        s.status,
+        s.iterations,
+        k.join(", "),
+        s.relative_difference,
+        s.relative_residual
+    )
+}
+
+fn run_riccati(value: serde_json::Value, json: bool, sdp: bool) -> anyhow::Result<()> {
+    let f: RiccatiFile = serde_json::from_value(value)?;
+    let a = rows_to_matrix(&f.a, "a", None)?;
+    let b = rows_to_matrix(&f.b, "b", None)?;
+    let q = rows_to_matrix(&f.q, "q", None)?;
+    let r = rows_to_matrix(&f.r, "r", None)?;
+    let n =
+        f.n.as_ref()
+            .map(|n| rows_to_matrix(n, "n", None))
+            .transpose()?;
+    let p = LqrProblem::new(a, b, q, r, n)?;
+    let s = care(&p)?;
+    let report = RiccatiReport {
+        x: rows(&s.x),
+        k: rows(&s.k),
+        closed_loop_poles: s.closed_loop_poles.iter().map(pair).collect(),
+        relative_residual: s.relative_residual,
+        stability_margin: s.stability_margin,
+        sign_iterations: s.sign_iterations,
+        newton_steps: s.newton_steps,
+    };
+    let sdp = if sdp {
+        Some(sdp_check(&p, &s.k)?)
+    } else {
+        None
+    };
+    if json {
+        let mut v = serde_json::to_value(&report)?;
+        if let Some(c) = &sdp {
+            v["sdp"] = serde_json::to_value(c)?;
+        }
+        emit(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+    } else {
+        let mut o = String::new();
+        writeln!(o, "Stabilising solution X:")?;
+        write_matrix(&mut o, &s.x);
+        writeln!(o, "Gain K = R⁻¹(BᵀX + Nᵀ) (u = −K x):")?;
+        write_matrix(&mut o, &s.k);
+        writeln!(o, "Closed-loop poles (1/s):")?;
+        write_poles(&mut o, &report.closed_loop_poles);
+        writeln!(
+            o,
+            "Relative residual {:.3e}; stability margin {:.4e} 1/s; {} sign iterations, {} Newton steps",
+            s.relative_residual, s.stability_margin, s.sign_iterations, s.newton_steps
+        )?;
+        if let Some(c) = &sdp {
+            o.push_str(&sdp_text(c));
+        }
+        emit(&o)?;
+    }
+    Ok(())
+}
+
+/// Writes to stdout; a closed pipe (`| head`) is not an error.
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
+}
+
+fn write_matrix(o: &mut String, m: &DMatrix<f64>) {
+    for i in 0..m.nrows() {
+        let row: Vec<String> = m.row(i).iter().map(|v| format!("{v:>14.6e}")).collect();
+        let _ = writeln!(o, "  {}", row.join(" "));
+    }
+}
+
+fn write_poles(o: &mut String, poles: &[[f64; 2]]) {
+    for [re, im] in poles {
+        if *im < 0.0 {
+            continue;
+        }
+        let hz = (re * re + im * im).sqrt() / (2.0 * std::f64::consts::PI);
+        if *im == 0.0 {
+            let _ = writeln!(o, "  {re:>12.5}              ({hz:.3} Hz)");
+        } else {
+            let zeta = -re / (re * re + im * im).sqrt();
+            let _ = writeln!(o, "  {re:>12.5} ± {im:>10.5}i  ({hz:.3} Hz, ζ = {zeta:.3})");
+        }
+    }
+}
+
+/// Gain names in the thesis's convention, with units.
+fn gain_label(i: usize, state: &str) -> String {
+    let unit = if state.starts_with('v') {
+        "N·s/m"
+    } else {
+        "N/m"
+    };
+    format!("C{} ({state}, {unit})", i + 1)
+}
+
+fn design_text(r: &DesignReport) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "LQR design{} — k_ave = {} N/m, states [{}]",
+        r.name
+            .as_ref()
+            .map(|n| format!(" `{n}`"))
+            .unwrap_or_default(),
+        r.k_ave,
+        r.states.join(", ")
+    );
+    let _ = writeln!(
+        o,
+        "Full-state gains, F_act = −(C1 y_h + C2 ẏ_h + C3 y_f + C4 ẏ_f):"
+    );
+    for (i, (g, s)) in r.full_state.gains.iter().zip(&r.states).enumerate() {
+        let _ = writeln!(o, "  {:<20} {g:>14.2}", gain_label(i, s));
+    }
+    let _ = writeln!(o, "Closed-loop poles (1/s):");
+    write_poles(&mut o, &r.full_state.closed_loop_poles);
+    if !r.full_state.unobservable_poles.is_empty() {
+        let _ = writeln!(
+            o,
+            "  (of which unobservable in the cost and left in place — the k_ave → 0 limit: {})",
+            r.full_state
+                .unobservable_poles
+                .iter()
+                .map(|[re, im]| format!("{re:.3e}{im:+.3e}i"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let _ = writeln!(
+        o,
+        "Cost tr(X X0) = {:.6e}; Riccati relative residual {:.2e}",
+        r.full_state.cost, r.full_state.relative_residual
+    );
+    if let Some(s) = &r.structured {
+        let _ = writeln!(
+            o,
+            "Structured design: {:?} after {} iterations",
+            s.status, s.iterations
+        );
+        for (name, v) in &s.parameters {
+            let _ = writeln!(o, "  {name} = {v:.4}");
+        }
+        for (i, (g, st)) in s.gains.iter().zip(&r.states).enumerate() {
+            let _ = writeln!(o, "  {:<20} {g:>14.2}", gain_label(i, st));
+        }
+        let _ = writeln!(o, "Structured closed-loop poles (1/s):");
+        write_poles(&mut o, &s.closed_loop_poles);
+        match (s.cost, s.cost_ratio) {
+            (Some(c), Some(q)) => {
+                let _ = writeln!(o, "  cost {c:.6e}, {q:.6}× the full-state optimum");
+            }
+            _ => {
+                let _ = writeln!(o, "  no stabilising structured gain (cost infinite)");
+            }
+        }
+    }
+    for e in &r.evaluated {
+        match (e.cost, e.cost_ratio) {
+            (Some(c), Some(q)) => {
+                let _ = writeln!(
+                    o,
+                    "Evaluated `{}`: cost {c:.6e}, {q:.6}× the optimum",
+                    e.name
+                );
+            }
+            _ => {
+                let _ = writeln!(
+                    o,
+                    "Evaluated `{}`: closed loop not asymptotically stable",
+                    e.name
+                );
+            }
+        }
+    }
+    o
+}
+
+fn write_system(
+    report: &DesignReport,
+    spec: &DesignSpec,
+    base_dir: Option<&Path>,
+    out: &Path,
+    base: &Path,
+    args: &Args,
+) -> anyhow::Result<()> {
+    let which = args.gains.clone().unwrap_or_else(|| {
+        if report.structured.is_some() {
+            "structured".into()
+        } else {
+            "full".into()
+        }
+    });
+    let gains = if which == "structured" {
+        let Some(s) = &report.structured else {
+            bail!("--gains structured: the design has no structure");
+        };
+        if s.cost.is_none() {
+            bail!("the structured design found no stabilising gain; nothing to write");
+        }
+        s.gains.clone()
+    } else {
+        if !report.full_state.unobservable_poles.is_empty() {
+            eprintln!(
+                "warning: the full-state gains leave unobservable modes in place (k_ave → 0 limit)"
+            );
+        }
+        report.full_state.gains.clone()
+    };
+    if gains.len() > 4 && gains[4..].iter().any(|g| *g != 0.0) {
+        bail!(
+            "the simulator feeds back y_h, ẏ_h, y_f, ẏ_f only; the gain on y_s is {:.4} — use a structure that fixes it to 0",
+            gains[4]
+        );
+    }
+    let text =
+        std::fs::read_to_string(base).with_context(|| format!("reading {}", base.display()))?;
+    let mut value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("in {}", base.display()))?;
+    let path = format!("pantographs[{}].feedback", args.pantograph_index);
+    let feedback =
+        serde_json::json!({"c1": gains[0], "c2": gains[1], "c3": gains[2], "c4": gains[3]});
+    pancat_sim::spec::set_path(&mut value, &path, feedback)
+        .with_context(|| format!("in {}", base.display()))?;
+    let sys = pancat_sim::SystemSpec::from_json(&value.to_string())
+        .with_context(|| format!("in {}", base.display()))?;
+    // Warn when the system's pantograph is not the one designed for.
+    let designed = spec.pantograph_spec(base_dir)?;
+    if let Some(p) = sys.pantographs.get(args.pantograph_index) {
+        let mut p = p.clone();
+        p.feedback = designed.feedback.clone();
+        p.name = designed.name.clone();
+        p.start_position = designed.start_position;
+        if p != designed {
+            eprintln!(
+                "warning: pantographs[{}] of {} differs from the design's pantograph (the gains were designed for the latter)",
+                args.pantograph_index,
+                base.display()
+            );
+        }
+    }
+    std::fs::write(out, serde_json::to_string_pretty(&value)? + "\n")
+        .with_context(|| format!("writing {}", out.display()))?;
+    eprintln!("wrote {} ({} gains in {path})", out.display(), which);
+    Ok(())
 }
