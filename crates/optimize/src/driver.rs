@@ -1,0 +1,186 @@
+//! The driver: runs a [`Method`] on an [`Objective`] over a
+//! [`DesignSpace`] and gathers the outcome (best point, counts,
+//! termination, full history).
+//!
+//! This is the generic entry point ([`minimize`]); a study from a file goes
+//! through [`crate::study::Study::run`], which builds the simulation
+//! objective and calls it.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::bounds::DesignSpace;
+use crate::error::OptimizeError;
+use crate::method::nelder_mead::DEFAULT_INITIAL_STEP;
+use crate::method::{grid, nelder_mead, Method, NelderMeadSettings};
+use crate::problem::Objective;
+use crate::progress::Progress;
+use crate::state::{Record, Stage, Tracker};
+
+/// What one stage of a method did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageReport {
+    /// Which stage.
+    pub stage: Stage,
+    /// Evaluations it made.
+    pub evaluations: usize,
+    /// Iterations (Nelder–Mead) or points (grid).
+    pub iterations: u64,
+    /// Why it stopped, as text (argmin's termination reason for Nelder–Mead).
+    pub termination: String,
+}
+
+/// The result of [`minimize`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchOutcome {
+    /// The best evaluation (lowest cost, earliest among equals).
+    pub best: Record,
+    /// Every evaluation in order.
+    #[serde(skip)]
+    pub history: Vec<Record>,
+    /// The stages run.
+    pub stages: Vec<StageReport>,
+    /// Why the search stopped: the last stage's termination.
+    pub termination: String,
+    /// Evaluations made.
+    pub evaluations: usize,
+    /// Simulations run.
+    pub simulations: usize,
+    /// Evaluations that failed (invalid point or non-finite run).
+    pub failed_evaluations: usize,
+    /// Wall-clock time, s.
+    pub elapsed_s: f64,
+}
+
+fn grid_steps(axes: &[usize]) -> Vec<f64> {
+    axes.iter()
+        .map(|&n| {
+            if n > 1 {
+                1.0 / (n - 1) as f64
+            } else {
+                DEFAULT_INITIAL_STEP
+            }
+        })
+        .collect()
+}
+
+/// Minimises `objective` over `space` with `method`, reporting to `progress`.
+pub fn minimize(
+    objective: &dyn Objective,
+    space: &DesignSpace,
+    method: &Method,
+    progress: &dyn Progress,
+) -> Result<SearchOutcome, OptimizeError> {
+    let start = Instant::now();
+    let tracker = Tracker::new(progress);
+    let mut stages = Vec::new();
+    let n = space.dimension();
+    match method {
+        Method::Grid(g) => {
+            let axes = g.axes(space, "method.grid")?;
+            let out = grid::run(objective, space, &axes, &tracker);
+            stages.push(grid_report(out.points));
+        }
+        Method::NelderMead(s) => {
+            s.check("method.nelder_mead")?;
+            let steps = vec![s.initial_step.unwrap_or(DEFAULT_INITIAL_STEP); n];
+            simplex_with_restarts(
+                objective,
+                space,
+                &space.initial(),
+                &steps,
+                s,
+                &tracker,
+                &mut stages,
+            )?;
+        }
+        Method::GridThenNelderMead(s) => {
+            let axes = s.grid.axes(space, "method.grid_then_nelder_mead.grid")?;
+            s.nelder_mead
+                .check("method.grid_then_nelder_mead.nelder_mead")?;
+            let out = grid::run(objective, space, &axes, &tracker);
+            stages.push(grid_report(out.points));
+            let steps = match s.nelder_mead.initial_step {
+                Some(h) => vec![h; n],
+                None => grid_steps(&axes),
+            };
+            simplex_with_restarts(
+                objective,
+                space,
+                &out.best_x,
+                &steps,
+                &s.nelder_mead,
+                &tracker,
+                &mut stages,
+            )?;
+        }
+    }
+    progress.finish();
+    let termination = stages
+        .last()
+        .map_or_else(String::new, |s| s.termination.clone());
+    let (evaluations, simulations, failed) = (
+        tracker.evaluations(),
+        tracker.simulations(),
+        tracker.failed(),
+    );
+    let best = tracker
+        .best()
+        .ok_or_else(|| OptimizeError::Solver("the method made no evaluation".into()))?;
+    Ok(SearchOutcome {
+        best,
+        history: tracker.into_records(),
+        stages,
+        termination,
+        evaluations,
+        simulations,
+        failed_evaluations: failed,
+        elapsed_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Nelder–Mead from `x0`, then up to `settings.restarts` restarts from the
+/// best point so far while they improve the cost by more than the tolerance.
+fn simplex_with_restarts(
+    objective: &dyn Objective,
+    space: &DesignSpace,
+    x0: &[f64],
+    steps: &[f64],
+    settings: &NelderMeadSettings,
+    tracker: &Tracker<'_>,
+    stages: &mut Vec<StageReport>,
+) -> Result<(), OptimizeError> {
+    let mut start = x0.to_vec();
+    let mut before = tracker.best().map_or(f64::INFINITY, |b| b.evaluation.cost);
+    for attempt in 0..=settings.restarts {
+        let out = nelder_mead::run(objective, space, &start, steps, settings, tracker)?;
+        stages.push(nm_report(&out));
+        let Some(best) = tracker.best() else { break };
+        let improved = before - best.evaluation.cost > settings.tolerance;
+        if attempt > 0 && !improved {
+            break;
+        }
+        before = best.evaluation.cost;
+        start = best.x;
+    }
+    Ok(())
+}
+
+fn grid_report(points: usize) -> StageReport {
+    StageReport {
+        stage: Stage::Grid,
+        evaluations: points,
+        iterations: points as u64,
+        termination: format!("Grid complete ({points} points)"),
+    }
+}
+
+fn nm_report(out: &nelder_mead::NelderMeadOutcome) -> StageReport {
+    StageReport {
+        stage: Stage::NelderMead,
+        evaluations: out.evaluations,
+        iterations: out.iterations,
+        termination: out.termination.clone(),
+    }
+}

@@ -1,0 +1,114 @@
+//! Full-factorial grid search, evaluated in parallel with rayon.
+//!
+//! Point `i` of the grid is decoded from `i` in row-major order (the last
+//! variable varies fastest). The points are evaluated on rayon's pool in
+//! any order, collected by index, and handed to the [`Tracker`] in index
+//! order, so the history and the best point do not depend on the number of
+//! threads or on which evaluation finished first.
+
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+
+use crate::bounds::DesignSpace;
+use crate::problem::Objective;
+use crate::state::{Stage, Tracker};
+
+/// The coordinates of grid point `index` for `axes` points per axis.
+pub fn grid_point(space: &DesignSpace, axes: &[usize], mut index: usize) -> Vec<f64> {
+    let mut x = vec![0.0; axes.len()];
+    for (k, v) in space.variables.iter().enumerate().rev() {
+        let n = axes[k];
+        let j = index % n;
+        index /= n;
+        x[k] = if n == 1 {
+            v.initial
+        } else if j + 1 == n {
+            v.upper
+        } else {
+            v.lower + (v.upper - v.lower) * j as f64 / (n - 1) as f64
+        };
+    }
+    x
+}
+
+/// What the grid reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridOutcome {
+    /// Points evaluated.
+    pub points: usize,
+    /// The best point (lowest cost, earliest index among equals).
+    pub best_x: Vec<f64>,
+    /// Its cost.
+    pub best_cost: f64,
+}
+
+/// Evaluates every grid point (`axes` checked by
+/// [`crate::method::GridSettings::axes`]) and records them in index order.
+pub fn run(
+    objective: &dyn Objective,
+    space: &DesignSpace,
+    axes: &[usize],
+    tracker: &Tracker<'_>,
+) -> GridOutcome {
+    let total: usize = axes.iter().product();
+    tracker.progress().stage("grid", Some(total as u64));
+    // The best cost seen so far, for the progress display only.
+    let shown = Mutex::new(f64::INFINITY);
+    let evaluations: Vec<_> = (0..total)
+        .into_par_iter()
+        .map(|i| {
+            let x = grid_point(space, axes, i);
+            let e = objective.evaluate(&x);
+            let best = {
+                let mut b = shown.lock().unwrap_or_else(|p| p.into_inner());
+                *b = b.min(e.cost);
+                *b
+            };
+            tracker.progress().evaluated(best);
+            (x, e)
+        })
+        .collect();
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for (x, e) in evaluations {
+        let cost = e.cost;
+        let better = match &best {
+            None => true,
+            Some((_, c)) => cost < *c,
+        };
+        if better {
+            best = Some((x.clone(), cost));
+        }
+        tracker.record_silent(Stage::Grid, x, e);
+    }
+    let (best_x, best_cost) = best.unwrap_or_else(|| (space.initial(), f64::INFINITY));
+    GridOutcome {
+        points: total,
+        best_x,
+        best_cost,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_cover_the_box_in_row_major_order() {
+        let s = DesignSpace::new(
+            "variables",
+            [
+                ("a".into(), 0.0, 1.0, None),
+                ("b".into(), -1.0, 1.0, Some(0.25)),
+            ],
+        )
+        .unwrap();
+        let axes = [3, 2];
+        let pts: Vec<_> = (0..6).map(|i| grid_point(&s, &axes, i)).collect();
+        assert_eq!(pts[0], vec![0.0, -1.0]);
+        assert_eq!(pts[1], vec![0.0, 1.0]);
+        assert_eq!(pts[2], vec![0.5, -1.0]);
+        assert_eq!(pts[5], vec![1.0, 1.0]);
+        assert_eq!(grid_point(&s, &[1, 1], 0), vec![0.5, 0.25]);
+    }
+}

@@ -1,0 +1,77 @@
+//! Progress reporting while a search runs.
+//!
+//! The library reports through the [`Progress`] trait; [`NoProgress`]
+//! discards everything, [`TerminalProgress`] draws an indicatif bar on
+//! stderr (hidden when stderr is not a terminal, or when asked to be quiet).
+//! Progress never affects the result.
+
+use std::io::IsTerminal;
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Receives progress events. Called from worker threads during a grid.
+pub trait Progress: Sync {
+    /// A stage starts; `total` evaluations if known (a grid), else `None`.
+    fn stage(&self, _name: &str, _total: Option<u64>) {}
+    /// One evaluation finished; `best` is the best cost so far.
+    fn evaluated(&self, _best: f64) {}
+    /// The search is over.
+    fn finish(&self) {}
+}
+
+/// Reports nothing.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {}
+
+/// An indicatif progress bar on stderr.
+#[derive(Debug)]
+pub struct TerminalProgress {
+    bar: ProgressBar,
+}
+
+impl TerminalProgress {
+    /// A bar on stderr; hidden when `quiet` or when stderr is not a terminal.
+    pub fn new(quiet: bool) -> Self {
+        let bar = if quiet || !std::io::stderr().is_terminal() {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new_spinner()
+        };
+        bar.enable_steady_tick(Duration::from_millis(200));
+        TerminalProgress { bar }
+    }
+}
+
+impl Progress for TerminalProgress {
+    fn stage(&self, name: &str, total: Option<u64>) {
+        let style = match total {
+            Some(n) => {
+                self.bar.set_length(n);
+                ProgressStyle::with_template(
+                    "{prefix:>12} [{bar:30}] {pos}/{len} evaluations, {per_sec}, eta {eta}  best {msg}",
+                )
+            }
+            None => ProgressStyle::with_template(
+                "{prefix:>12} {spinner} {pos} evaluations, {per_sec}, {elapsed}  best {msg}",
+            ),
+        };
+        if let Ok(style) = style {
+            self.bar.set_style(style.progress_chars("=> "));
+        }
+        self.bar.set_prefix(name.to_string());
+        self.bar.set_position(0);
+        self.bar.reset_eta();
+    }
+
+    fn evaluated(&self, best: f64) {
+        self.bar.inc(1);
+        self.bar.set_message(format!("{best:.4}"));
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -1,0 +1,272 @@
+//! The simulation objective: a design point → a system description → one
+//! run per speed → a contact-force metric with a loss-of-contact penalty →
+//! one cost.
+//!
+//! A point is applied to the base system's JSON with
+//! [`pancat_sim::spec::set_path`]: first the variables, then the fixed
+//! values, then the ties (`path = factor × of + offset`). The constraints
+//! are checked on the result, which is then read back as a
+//! [`SystemSpec`]. The catenary's modes are computed once and shared
+//! ([`pancat_sim::System::with_modes`]) unless a parameter path changes the catenary.
+//! Speeds run in parallel and are collected in order.
+//!
+//! Anything that goes wrong for one point (a rule of the model broken, a
+//! constraint violated, a non-finite run) makes a failed [`Evaluation`],
+//! never an error or a panic.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use serde_json::{json, Value};
+
+use pancat_sim::spec::{get_path, set_path};
+use pancat_sim::{simulate, Catenary, Modes, RunOptions, RunStatus, SystemSpec};
+
+use crate::problem::{Evaluation, Objective, SpeedOutcome, FAILED_COST};
+use crate::spec::{Aggregate, ConstraintSpec, Metric, PenaltySpec};
+
+/// What is measured and how: the part of a study shared by the search and
+/// the comparison systems.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectiveSettings {
+    /// Speeds, km/h (at least one).
+    pub speeds: Vec<f64>,
+    /// Metric at each speed.
+    pub metric: Metric,
+    /// Pantograph evaluated; `None`: the worst of all.
+    pub pantograph: Option<usize>,
+    /// How the speeds combine.
+    pub aggregate: Aggregate,
+    /// Loss-of-contact penalty.
+    pub penalty: PenaltySpec,
+}
+
+/// The catenary's modes for `spec`.
+pub fn modes_for(spec: &SystemSpec) -> Result<Arc<Modes>, pancat_sim::SimError> {
+    let cat = Catenary::from_spec(&spec.catenary, "catenary")?;
+    Ok(Arc::new(Modes::compute(&cat)?))
+}
+
+fn outcome(
+    settings: &ObjectiveSettings,
+    speed: f64,
+    m: &pancat_sim::ContactMetrics,
+) -> SpeedOutcome {
+    let w = settings.metric.weights();
+    let metric = w.delta_f * m.delta_f
+        + w.std_force * m.std_force
+        + w.max_force * m.max_force
+        + w.min_force * m.min_force;
+    let s = &m.separations;
+    let penalty = settings.penalty.per_second * s.total_time
+        + settings.penalty.per_separation * s.count as f64;
+    SpeedOutcome {
+        speed_kmh: speed,
+        metric,
+        penalty,
+        value: metric + penalty,
+        delta_f: m.delta_f,
+        std_force: m.std_force,
+        min_force: m.min_force,
+        max_force: m.max_force,
+        separations: s.count,
+        separation_time: s.total_time,
+        actuator_force: m.actuator_force,
+    }
+}
+
+/// One run of `spec` at `speed`: the outcome of the pantograph evaluated, or
+/// why it failed. `modes` are reused when given.
+fn run_speed(
+    settings: &ObjectiveSettings,
+    spec: &SystemSpec,
+    modes: Option<&Arc<Modes>>,
+    speed: f64,
+) -> Result<SpeedOutcome, String> {
+    let mut spec = spec.clone();
+    spec.speed_kmh = speed;
+    let sys = match modes {
+        Some(m) => pancat_sim::System::with_modes(&spec, m.clone()),
+        None => pancat_sim::System::from_spec(&spec),
+    }
+    .map_err(|e| format!("rejected by the model: {e}"))?;
+    let report = simulate(&sys, &RunOptions::default())
+        .map_err(|e| format!("run failed at {speed} km/h: {e}"))?;
+    if let RunStatus::NonFinite { time, quantity } = &report.status {
+        return Err(format!(
+            "non-finite {quantity} at t = {time} s, {speed} km/h"
+        ));
+    }
+    let pick = |m: &pancat_sim::ContactMetrics| outcome(settings, speed, m);
+    let all: Vec<SpeedOutcome> = match settings.pantograph {
+        Some(i) => report.pantographs.get(i).map(pick).into_iter().collect(),
+        None => report.pantographs.iter().map(pick).collect(),
+    };
+    all.into_iter()
+        .reduce(|a, b| if b.value > a.value { b } else { a })
+        .ok_or_else(|| "the run reported no pantograph metrics".to_string())
+        .and_then(|o| {
+            if o.value.is_finite() {
+                Ok(o)
+            } else {
+                Err(format!("non-finite metric at {speed} km/h"))
+            }
+        })
+}
+
+/// Evaluates a whole system (no design variables) with `settings`: the
+/// runs at every speed in parallel, collected in speed order.
+pub fn evaluate_system(
+    settings: &ObjectiveSettings,
+    spec: &SystemSpec,
+    modes: Option<&Arc<Modes>>,
+) -> Evaluation {
+    let runs: Vec<Result<SpeedOutcome, String>> = settings
+        .speeds
+        .par_iter()
+        .map(|&v| run_speed(settings, spec, modes, v))
+        .collect();
+    let simulations = runs.len();
+    let mut speeds = Vec::with_capacity(runs.len());
+    for r in runs {
+        match r {
+            Ok(o) => speeds.push(o),
+            Err(e) => return Evaluation::failed(e, simulations),
+        }
+    }
+    let values: Vec<f64> = speeds.iter().map(|s| s.value).collect();
+    let cost = match &settings.aggregate {
+        Aggregate::WorstCase => values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        Aggregate::Mean => values.iter().sum::<f64>() / values.len() as f64,
+        Aggregate::WeightedMean(w) => {
+            values.iter().zip(w).map(|(v, w)| v * w).sum::<f64>() / w.iter().sum::<f64>()
+        }
+    };
+    if !cost.is_finite() || cost >= FAILED_COST {
+        return Evaluation::failed(format!("cost {cost} is out of range"), simulations);
+    }
+    Evaluation {
+        cost,
+        penalty: speeds.iter().map(|s| s.penalty).sum(),
+        speeds,
+        simulations,
+        failure: None,
+    }
+}
+
+/// Where a tie takes its value from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TieSource {
+    /// The i-th design variable.
+    Variable(usize),
+    /// The i-th fixed value.
+    Fixed(usize),
+}
+
+/// A resolved tie.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tie {
+    /// Parameter set.
+    pub path: String,
+    /// What it follows.
+    pub source: TieSource,
+    /// Factor.
+    pub factor: f64,
+    /// Offset.
+    pub offset: f64,
+}
+
+/// How a parameter got its value at a design point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Origin {
+    /// A design variable.
+    Variable,
+    /// A fixed value.
+    Fixed,
+    /// A tie.
+    Tie,
+}
+
+/// The simulation objective of a study (built by [`crate::study::Study`]).
+#[derive(Debug, Clone)]
+pub struct SimulationObjective {
+    /// The base system as JSON.
+    pub base: Value,
+    /// Variable paths, in parameter-vector order.
+    pub variables: Vec<String>,
+    /// Fixed values.
+    pub fixed: Vec<(String, f64)>,
+    /// Ties, applied after variables and fixed values.
+    pub ties: Vec<Tie>,
+    /// Constraints on the final values.
+    pub constraints: Vec<ConstraintSpec>,
+    /// What is measured.
+    pub settings: ObjectiveSettings,
+    /// Shared catenary modes; `None` when a parameter changes the catenary.
+    pub modes: Option<Arc<Modes>>,
+}
+
+impl SimulationObjective {
+    /// Every parameter set at `x`, with its origin, in the order applied.
+    pub fn parameters(&self, x: &[f64]) -> Vec<(String, f64, Origin)> {
+        let mut out: Vec<(String, f64, Origin)> = self
+            .variables
+            .iter()
+            .zip(x)
+            .map(|(p, &v)| (p.clone(), v, Origin::Variable))
+            .collect();
+        out.extend(
+            self.fixed
+                .iter()
+                .map(|(p, v)| (p.clone(), *v, Origin::Fixed)),
+        );
+        for t in &self.ties {
+            let from = match t.source {
+                TieSource::Variable(i) => x.get(i).copied().unwrap_or(f64::NAN),
+                TieSource::Fixed(i) => self.fixed.get(i).map_or(f64::NAN, |f| f.1),
+            };
+            out.push((t.path.clone(), t.factor * from + t.offset, Origin::Tie));
+        }
+        out
+    }
+
+    /// The system at `x` (variables, fixed values and ties applied, the
+    /// constraints checked), or why there is none.
+    pub fn system_at(&self, x: &[f64]) -> Result<SystemSpec, String> {
+        let mut v = self.base.clone();
+        for (path, value, _) in self.parameters(x) {
+            if !value.is_finite() {
+                return Err(format!("{path}: non-finite value {value}"));
+            }
+            set_path(&mut v, &path, json!(value)).map_err(|e| e.to_string())?;
+        }
+        for c in &self.constraints {
+            let value = get_path(&v, &c.path).and_then(Value::as_f64);
+            let Some(value) = value else {
+                return Err(format!(
+                    "{}: constrained, but the system has no number there",
+                    c.path
+                ));
+            };
+            if c.lower.is_some_and(|lo| value < lo) || c.upper.is_some_and(|hi| value > hi) {
+                return Err(format!(
+                    "{}: {value} violates the constraint [{}, {}]",
+                    c.path,
+                    c.lower.map_or("-inf".into(), |v| v.to_string()),
+                    c.upper.map_or("inf".into(), |v| v.to_string()),
+                ));
+            }
+        }
+        serde_json::from_value(v).map_err(|e| format!("not a valid system: {e}"))
+    }
+}
+
+impl Objective for SimulationObjective {
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        match self.system_at(x) {
+            Ok(spec) => evaluate_system(&self.settings, &spec, self.modes.as_ref()),
+            Err(e) => Evaluation::failed(e, 0),
+        }
+    }
+}
