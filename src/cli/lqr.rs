@@ -100,7 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if args.write_system.is_some() {
             bail!("--write-system needs a design file, not a Riccati problem");
         }
-        return run_riccati(value, args.json)
+        return run_riccati(value, args.json, args.sdp)
             .with_context(|| format!("in {}", args.file.display()));
     }
     let spec: DesignSpec =
@@ -116,11 +116,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
     if args.json {
-        let mut v = serde_json::to_value(&report)?;
-        if let Some(s) = &sdp {
-            v["sdp"] = serde_json::to_value(s)?;
-        }
-        emit(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+        let text = match &sdp {
+            None => serde_json::to_string_pretty(&report)?,
+            Some(s) => {
+                let mut v = serde_json::to_value(&report)?;
+                v["sdp"] = serde_json::to_value(s)?;
+                serde_json::to_string_pretty(&v)?
+            }
+        };
+        emit(&(text + "\n"))?;
     } else {
         let mut text = design_text(&report);
         if let Some(s) = &sdp {
@@ -204,11 +208,15 @@ fn run_riccati(value: serde_json::Value, json: bool, sdp: bool) -> anyhow::Resul
         None
     };
     if json {
-        let mut v = serde_json::to_value(&report)?;
-        if let Some(c) = &sdp {
-            v["sdp"] = serde_json::to_value(c)?;
-        }
-        emit(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+        let text = match &sdp {
+            None => serde_json::to_string_pretty(&report)?,
+            Some(c) => {
+                let mut v = serde_json::to_value(&report)?;
+                v["sdp"] = serde_json::to_value(c)?;
+                serde_json::to_string_pretty(&v)?
+            }
+        };
+        emit(&(text + "\n"))?;
     } else {
         let mut o = String::new();
         writeln!(o, "Stabilising solution X:")?;
