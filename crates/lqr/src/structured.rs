@@ -160,14 +160,17 @@ impl GainStructure {
         &self.names
     }
 
-    /// The gain K(θ).
+    /// The gain K(θ); `theta` has one value per parameter (a missing one
+    /// gives NaN entries, which every cost evaluation rejects).
     pub fn gain(&self, theta: &[f64]) -> DMatrix<f64> {
         DMatrix::from_row_iterator(
             self.rows,
             self.cols,
             self.entries.iter().map(|e| match e {
                 GainEntry::Fixed(v) => *v,
-                GainEntry::Tied { param, coefficient } => coefficient * theta[*param],
+                GainEntry::Tied { param, coefficient } => {
+                    coefficient * theta.get(*param).copied().unwrap_or(f64::NAN)
+                }
             }),
         )
     }
