@@ -57,6 +57,12 @@ struct SimulateArgs {
     /// Rerun at 2M sine terms and at dt/2 and report the change in ΔF.
     #[arg(long)]
     convergence: bool,
+    /// Record the wire shapes at these times (s), e.g. `--shapes-at 0.5,1.0`.
+    #[arg(long, value_delimiter = ',', value_name = "T1,T2,...")]
+    shapes_at: Vec<f64>,
+    /// Where to write the wire shapes (CSV: time, x, contact_wire, messenger).
+    #[arg(long, value_name = "FILE.csv", requires = "shapes_at")]
+    shapes: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -66,6 +72,13 @@ struct ModesArgs {
     /// Print as JSON.
     #[arg(long)]
     json: bool,
+    /// Write the kept modes' shapes (mass-normalised) along the catenary to this CSV file:
+    /// x, then messenger and contact-wire displacement of each mode.
+    #[arg(long, value_name = "FILE.csv")]
+    shapes: Option<PathBuf>,
+    /// Number of positions in the shapes file.
+    #[arg(long, default_value_t = 400)]
+    points: usize,
 }
 
 #[derive(Debug, clap::Args)]
@@ -81,6 +94,14 @@ struct StiffnessArgs {
 }
 
 fn main() {
+    // Like other Unix filters, end quietly when the reader of our output goes
+    // away (`pancat ... | head`) instead of panicking on a broken pipe.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread
+    // starts; no Rust invariant depends on it.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     if let Err(e) = dispatch(cli) {
         eprintln!("error: {e:#}");
@@ -157,13 +178,28 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         return Ok(());
     }
     let sys = pancat_sim::System::from_spec(&spec).with_context(ctx)?;
+    for t in &a.shapes_at {
+        if !(t.is_finite() && (0.0..=sys.duration).contains(t)) {
+            anyhow::bail!("--shapes-at: {t} s lies outside the run (0 to {} s)", sys.duration);
+        }
+    }
     let opts = RunOptions {
         history_every: a.history.as_ref().map(|_| a.history_every.max(1)),
-        ..Default::default()
+        snapshot_times: a.shapes_at.clone(),
+        snapshot_points: 400,
     };
     let report = pancat_sim::simulate(&sys, &opts).with_context(ctx)?;
     if let (Some(path), Some(h)) = (&a.history, &report.history) {
         cli::write_atomic(path, h.to_csv().as_bytes())?;
+    }
+    if let Some(path) = &a.shapes {
+        let mut csv = String::from("time,x,contact_wire,messenger\n");
+        for snap in &report.snapshots {
+            for ((x, c), m) in snap.x.iter().zip(&snap.contact_wire).zip(&snap.messenger) {
+                csv.push_str(&format!("{:.4},{x:.4},{c:.9},{m:.9}\n", snap.time));
+            }
+        }
+        cli::write_atomic(path, csv.as_bytes())?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -215,6 +251,31 @@ fn modes(a: ModesArgs) -> Result<()> {
     let cat = load_catenary(&a.file)?;
     let modes = Modes::compute(&cat).with_context(|| format!("{}", a.file.display()))?;
     let info = modes.report();
+    if let Some(path) = &a.shapes {
+        let n = modes.n_modes();
+        let mut csv = String::from("x");
+        for i in 1..=n {
+            csv.push_str(&format!(",messenger_{i},contact_wire_{i}"));
+        }
+        csv.push('\n');
+        let mut z = vec![0.0; n];
+        let points = a.points.max(1);
+        for j in 0..=points {
+            let x = j as f64 * cat.length / points as f64;
+            csv.push_str(&format!("{x:.6}"));
+            for i in 0..n {
+                z[i] = 1.0;
+                csv.push_str(&format!(
+                    ",{:.9e},{:.9e}",
+                    modes.messenger_displacement(&z, x),
+                    modes.contact_wire_displacement(&z, x)
+                ));
+                z[i] = 0.0;
+            }
+            csv.push('\n');
+        }
+        cli::write_atomic(path, csv.as_bytes())?;
+    }
     if a.json {
         let out = serde_json::json!({
             "wave_speed": cat.wave_speed(),
