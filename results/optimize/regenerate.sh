@@ -10,6 +10,10 @@ set -eu
 cd "$(dirname "$0")/../.."
 out=results/optimize
 cargo build --release --bin pancat
+if [ "${BENCH:-0}" = 1 ]; then
+  cargo bench -p pancat-optimize --bench optimize 2>&1 \
+    | grep -E "^optimize/|^ +(time|thrpt):" | grep -v "%" > "$out/bench.txt"
+fi
 {
   cat <<'HEAD'
 # Optimum pantographs and controller gains by simulation (`pancat optimize`)
@@ -40,8 +44,16 @@ HEAD
       --write-system "$out/$s-best-system.json"
     echo
   done
+  if [ -f "$out/bench.txt" ]; then
+    echo "## Simulations per second during an optimisation"
+    echo
+    echo "\`cargo bench -p pancat-optimize --bench optimize\` (criterion; thrpt = simulations/s):"
+    echo "a 15-iteration Nelder–Mead run (sequential) and a 3⁴ grid (parallel) on the"
+    echo "passive study. Measured on a shared, loaded 2-core machine: treat as a floor."
+    echo
+    echo '```'
+    cat "$out/bench.txt"
+    echo '```'
+  fi
 } > "$out/README.md.tmp"
 mv "$out/README.md.tmp" "$out/README.md"
-if [ "${BENCH:-0}" = 1 ]; then
-  cargo bench -p pancat-optimize --bench optimize 2>&1 | grep -E "^optimize/|time:|thrpt:" > "$out/bench.txt"
-fi

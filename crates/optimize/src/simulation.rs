@@ -76,21 +76,33 @@ fn outcome(
 }
 
 /// One run of `spec` at `speed`: the outcome of the pantograph evaluated, or
-/// why it failed. `modes` are reused when given.
+/// why it failed, and whether a simulation ran (a system the model rejects
+/// never runs). `modes` are reused when given.
 fn run_speed(
     settings: &ObjectiveSettings,
     spec: &SystemSpec,
     modes: Option<&Arc<Modes>>,
     speed: f64,
-) -> Result<SpeedOutcome, String> {
+) -> (Result<SpeedOutcome, String>, usize) {
     let mut spec = spec.clone();
     spec.speed_kmh = speed;
     let sys = match modes {
         Some(m) => pancat_sim::System::with_modes(&spec, m.clone()),
         None => pancat_sim::System::from_spec(&spec),
+    };
+    match sys {
+        Err(e) => (Err(format!("rejected by the model: {e}")), 0),
+        Ok(sys) => (measure(settings, &sys, speed), 1),
     }
-    .map_err(|e| format!("rejected by the model: {e}"))?;
-    let report = simulate(&sys, &RunOptions::default())
+}
+
+/// Runs a built system and takes the metric of the pantograph evaluated.
+fn measure(
+    settings: &ObjectiveSettings,
+    sys: &pancat_sim::System,
+    speed: f64,
+) -> Result<SpeedOutcome, String> {
+    let report = simulate(sys, &RunOptions::default())
         .map_err(|e| format!("run failed at {speed} km/h: {e}"))?;
     if let RunStatus::NonFinite { time, quantity } = &report.status {
         return Err(format!(
@@ -121,14 +133,14 @@ pub fn evaluate_system(
     spec: &SystemSpec,
     modes: Option<&Arc<Modes>>,
 ) -> Evaluation {
-    let runs: Vec<Result<SpeedOutcome, String>> = settings
+    let runs: Vec<(Result<SpeedOutcome, String>, usize)> = settings
         .speeds
         .par_iter()
         .map(|&v| run_speed(settings, spec, modes, v))
         .collect();
-    let simulations = runs.len();
+    let simulations = runs.iter().map(|r| r.1).sum();
     let mut speeds = Vec::with_capacity(runs.len());
-    for r in runs {
+    for (r, _) in runs {
         match r {
             Ok(o) => speeds.push(o),
             Err(e) => return Evaluation::failed(e, simulations),

@@ -222,3 +222,34 @@ fn a_simulation_study_gives_the_same_answer_on_any_thread_count() {
     let mean = (one.report.best.speeds[0].value + one.report.best.speeds[1].value) / 2.0;
     assert!((one.report.best.cost - mean).abs() < 1e-9);
 }
+
+#[test]
+fn a_diverging_run_is_a_failed_evaluation() {
+    // Negative frame-velocity feedback: -20000 N·s/m is past the RK4 limit
+    // (rejected, no simulation), -10000 diverges (non-finite state).
+    let v = json!({
+        "system": "active.json",
+        "variables": [{ "path": "pantographs[0].feedback.c4", "lower": -20000, "upper": 0 }],
+        "method": { "grid": { "points": 3 } }
+    });
+    let out = study(&v).unwrap().run(&NoProgress).unwrap();
+    let h = &out.history;
+    assert!(h[0]
+        .evaluation
+        .failure
+        .as_deref()
+        .unwrap()
+        .contains("RK4 stability limit"));
+    assert_eq!(h[0].evaluation.simulations, 0);
+    assert!(h[1]
+        .evaluation
+        .failure
+        .as_deref()
+        .unwrap()
+        .starts_with("non-finite"));
+    assert_eq!(h[1].evaluation.simulations, 1);
+    assert!(!h[2].evaluation.is_failed());
+    assert_eq!(out.report.search.simulations, 2);
+    assert_eq!(out.report.search.failed_evaluations, 2);
+    assert_eq!(out.report.variables[0].best, 0.0);
+}
