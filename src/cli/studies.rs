@@ -47,7 +47,11 @@ pub struct ListArgs {
 }
 
 fn report(run: &StudyRun) {
-    let state = if run.complete { "" } else { " (stopped: tables not written)" };
+    let state = if run.complete {
+        ""
+    } else {
+        " (stopped: tables not written)"
+    };
     println!(
         "{:<34} {:>4} points: {:>4} computed, {:>4} cached, {} failed{}{}",
         run.name,
@@ -55,7 +59,11 @@ fn report(run: &StudyRun) {
         run.computed,
         run.reused,
         run.failed,
-        if run.cache_dropped { ", cache out of date: dropped" } else { "" },
+        if run.cache_dropped {
+            ", cache out of date: dropped"
+        } else {
+            ""
+        },
         state
     );
     for w in &run.warnings {
@@ -65,7 +73,10 @@ fn report(run: &StudyRun) {
 
 /// Whether `file` lies directly in `dir`.
 fn is_in(file: &Path, dir: &Path) -> bool {
-    match (file.parent().map(std::fs::canonicalize), std::fs::canonicalize(dir)) {
+    match (
+        file.parent().map(std::fs::canonicalize),
+        std::fs::canonicalize(dir),
+    ) {
         (Some(Ok(a)), Ok(b)) => a == b,
         _ => false,
     }
@@ -109,7 +120,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         runs.iter().map(|r| r.points).sum::<usize>(),
         runs.iter().map(|r| r.computed).sum::<usize>(),
         start.elapsed().as_secs_f64(),
-        if failed > 0 { format!(", {failed} points failed") } else { String::new() },
+        if failed > 0 {
+            format!(", {failed} points failed")
+        } else {
+            String::new()
+        },
         args.results.display()
     );
     Ok(())
@@ -125,7 +140,12 @@ pub fn list(args: ListArgs) -> Result<()> {
             let dir = f.parent().unwrap_or(Path::new("."));
             pancat_studies::points::resolve(&s, dir).map(|r| (s, r))
         }) {
-            Ok((s, r)) => println!("{name:<34} {:<22} {:>6}  {}", s.source, r.points.len(), s.title),
+            Ok((s, r)) => println!(
+                "{name:<34} {:<22} {:>6}  {}",
+                s.source,
+                r.points.len(),
+                s.title
+            ),
             Err(e) => println!("{name:<34} error: {e}"),
         }
     }

@@ -25,7 +25,9 @@
 //!   that keeps contact and the first that loses it, to `tolerance` km/h.
 //!   Outputs `onset_speed` (the lowest speed found to lose contact, km/h),
 //!   `kept_speed` (the highest below it found to keep contact, km/h),
-//!   `runs`; when contact is kept up to `to`, `no_loss_up_to` (km/h).
+//!   `runs`; when contact is kept up to `to`, `no_loss_up_to` (km/h). With
+//!   `min_separation` (s) only separations longer than that count.
+//! * `lqr`, `optimize` — see [`crate::design`].
 //! * `stiffness` — the catenary's static stiffness over its middle span:
 //!   `k_mean`, `k_harmonic`, `k_min`, `k_max`, `k_midspan`, `k_tower`
 //!   (N/m), `wave_speed` (m/s), `first_mode_hz` (Hz).
@@ -38,8 +40,7 @@ use serde_json::Value;
 
 use pancat_sim::linear::{average_catenary_stiffness, Frequencies, LinearModel};
 use pancat_sim::{
-    Catenary, CatenarySpec, Modes, Pantograph, RunOptions, RunReport, RunStatus, System,
-    SystemSpec,
+    Catenary, CatenarySpec, Modes, Pantograph, RunOptions, RunReport, RunStatus, System, SystemSpec,
 };
 
 use crate::spec::output_key;
@@ -83,12 +84,40 @@ pub enum AnalysisSpec {
         /// Which pantograph. Default 0.
         #[serde(default)]
         pantograph: usize,
+        /// Count only separations longer than this, s. Default 0: any
+        /// separation is a loss of contact.
+        #[serde(default)]
+        min_separation: f64,
     },
     /// Static stiffness of the catenary over its middle span.
     Stiffness {
         /// Sample points over the span. Default 400.
         #[serde(default = "four_hundred")]
         points: usize,
+    },
+    /// LQR design of one pantograph ([`crate::design`]).
+    Lqr {
+        /// Which pantograph. Default 0.
+        #[serde(default)]
+        pantograph: usize,
+        /// Catenary spring of the design model, N/m. Default 0 (k_ave → 0).
+        #[serde(default)]
+        k_ave: f64,
+        /// State weight Q: a diagonal or rows.
+        q: Value,
+        /// Control weight R, 1/N².
+        r: Value,
+        /// Initial-state covariance of the averaged cost. Default identity.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        initial_covariance: Option<Value>,
+        /// A structured design, e.g. `{"gains": ["-k", 0, "k", 0]}`. Default none.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        structure: Option<Value>,
+    },
+    /// Optimisation by simulation ([`crate::design`]).
+    Optimize {
+        /// A `pancat optimize` description without `system`.
+        search: serde_json::Map<String, Value>,
     },
 }
 
@@ -134,7 +163,7 @@ impl AnalysisSpec {
     pub fn is_time_domain(&self) -> bool {
         matches!(
             self,
-            AnalysisSpec::Time | AnalysisSpec::LossOfContact { .. }
+            AnalysisSpec::Time | AnalysisSpec::LossOfContact { .. } | AnalysisSpec::Optimize { .. }
         )
     }
 
@@ -145,6 +174,8 @@ impl AnalysisSpec {
             AnalysisSpec::Frequency { .. } => "frequency",
             AnalysisSpec::LossOfContact { .. } => "loss_of_contact",
             AnalysisSpec::Stiffness { .. } => "stiffness",
+            AnalysisSpec::Lqr { .. } => "lqr",
+            AnalysisSpec::Optimize { .. } => "optimize",
         }
     }
 }
@@ -252,7 +283,14 @@ pub fn evaluate(system: &Value, analysis: &Value, modes: &ModesCache) -> Result<
             step,
             tolerance,
             pantograph,
-        } => loss_of_contact(&spec, modes, (from, to, step, tolerance), pantograph, &mut out)?,
+            min_separation,
+        } => loss_of_contact(
+            &spec,
+            modes,
+            (from, to, step, tolerance),
+            (pantograph, min_separation),
+            &mut out,
+        )?,
         AnalysisSpec::Stiffness { points } => {
             let m = modes.get(&spec.catenary)?;
             let s = average_catenary_stiffness(&m, points.max(1)).map_err(|e| e.to_string())?;
@@ -260,7 +298,10 @@ pub fn evaluate(system: &Value, analysis: &Value, modes: &ModesCache) -> Result<
             out.insert("k_harmonic".into(), s.harmonic_mean);
             out.insert("k_min".into(), s.min);
             out.insert("k_max".into(), s.max);
-            out.insert("k_midspan".into(), m.static_stiffness(0.5 * (s.from + s.to)));
+            out.insert(
+                "k_midspan".into(),
+                m.static_stiffness(0.5 * (s.from + s.to)),
+            );
             if let Some(t) = m.catenary.towers.first() {
                 out.insert("k_tower".into(), m.static_stiffness(t.position));
             }
@@ -270,6 +311,27 @@ pub fn evaluate(system: &Value, analysis: &Value, modes: &ModesCache) -> Result<
                 m.omega[0] / (2.0 * std::f64::consts::PI),
             );
         }
+        AnalysisSpec::Lqr {
+            pantograph,
+            k_ave,
+            q,
+            r,
+            initial_covariance,
+            structure,
+        } => {
+            let mut d = serde_json::Map::new();
+            d.insert("k_ave".into(), serde_json::json!(k_ave));
+            d.insert("q".into(), q);
+            d.insert("r".into(), r);
+            if let Some(x0) = initial_covariance {
+                d.insert("initial_covariance".into(), x0);
+            }
+            if let Some(st) = structure {
+                d.insert("structure".into(), st);
+            }
+            crate::design::lqr(&spec, pantograph, &d, &mut out)?;
+        }
+        AnalysisSpec::Optimize { search } => crate::design::optimize(system, &search, &mut out)?,
     }
     Ok(out)
 }
@@ -320,7 +382,7 @@ fn loss_of_contact(
     spec: &SystemSpec,
     modes: &ModesCache,
     (from, to, step, tolerance): (f64, f64, f64, f64),
-    pantograph: usize,
+    (pantograph, min_separation): (usize, f64),
     out: &mut Outputs,
 ) -> Result<(), String> {
     let mut runs = 0usize;
@@ -334,7 +396,11 @@ fn loss_of_contact(
             .pantographs
             .get(pantograph)
             .ok_or_else(|| format!("analysis.pantograph: no pantograph {pantograph}"))?;
-        Ok(m.lost_contact())
+        Ok(if min_separation > 0.0 {
+            m.separations.longest > min_separation
+        } else {
+            m.lost_contact()
+        })
     };
     let n = ((to - from) / step + 1e-9).floor() as usize;
     let mut speeds: Vec<f64> = (0..=n).map(|i| from + i as f64 * step).collect();

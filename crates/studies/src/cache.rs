@@ -196,7 +196,10 @@ mod tests {
         c.append("b", &Err("boom".into())).unwrap();
         drop(c);
         // A torn line, as an interrupted run leaves it.
-        let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
         f.write_all(b"{\"key\":\"c\",\"outp").unwrap();
         drop(f);
         let c = PointCache::open(&path, false).unwrap();

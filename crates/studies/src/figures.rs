@@ -6,7 +6,8 @@
 //!
 //! * `history` — time histories at the contact point of the selected rows:
 //!   `quantity` `contact_force` (N), `displacement` (catenary, head and
-//!   frame, cm) or `actuator_force` (N);
+//!   frame, cm), `actuator_force` (N) or `control_force` (actuator force
+//!   plus the uplift force, N);
 //! * `snapshots` — contact-wire shapes at `times`, `per_figure` to a file
 //!   (`file` gets `-1`, `-2`, ... before `.svg`), with the pantographs'
 //!   positions as dashed lines and the towers in grey;
@@ -20,7 +21,9 @@
 //! `rows` selects rows by axis labels (`[{ "speed": "170" }]`, any of the
 //! selectors matching); empty: every row.
 
+mod charts;
 mod plot;
+mod time;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -28,15 +31,14 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use pancat_sim::linear::{middle_span, Frequencies, LinearModel};
-use pancat_sim::{Pantograph, RunOptions, RunReport};
+use pancat_sim::{RunOptions, RunReport};
 
-use crate::analyses::{build, run, system_spec, AnalysisSpec, ModesCache};
+use crate::analyses::{build, run, system_spec, ModesCache};
 use crate::points::{matches, Point, Resolved};
 use crate::spec::Study;
 use crate::tables::ResultTable;
 use crate::StudyError;
-use plot::{render, Plot, Series, Style};
+use plot::{render, Plot};
 
 /// A row selector: axis name → label.
 pub type Selector = BTreeMap<String, Value>;
@@ -128,8 +130,10 @@ pub enum Quantity {
     ContactForce,
     /// Catenary, head and frame displacement at the contact point, cm.
     Displacement,
-    /// Actuator force, N.
+    /// Actuator force F_act, N.
     ActuatorForce,
+    /// Control force F_act + F_up (the thesis's F_in), N.
+    ControlForce,
 }
 
 fn first() -> Vec<usize> {
@@ -164,7 +168,10 @@ pub fn planned(study: &Study) -> Vec<(String, String)> {
                 ..
             } => {
                 for (k, chunk) in times.chunks((*per_figure).max(1)).enumerate() {
-                    out.push((snapshot_file(file, k), snapshot_title(title, chunk, sources.get(k))));
+                    out.push((
+                        snapshot_file(file, k),
+                        snapshot_title(title, chunk, sources.get(k)),
+                    ));
                 }
             }
             FigureSpec::History { file, title, .. }
@@ -220,16 +227,27 @@ fn legends(resolved: &Resolved, rows: &[usize]) -> Vec<String> {
             let parts: Vec<String> = varying
                 .iter()
                 .map(|&a| {
-                    let unit = resolved.units[a].as_deref().map(|u| format!(" {u}")).unwrap_or_default();
+                    let unit = resolved.units[a]
+                        .as_deref()
+                        .map(|u| format!(" {u}"))
+                        .unwrap_or_default();
                     format!("{} = {}{unit}", resolved.axes[a], p.labels[a])
                 })
                 .collect();
-            if parts.is_empty() { "ours".into() } else { parts.join(", ") }
+            if parts.is_empty() {
+                "ours".into()
+            } else {
+                parts.join(", ")
+            }
         })
         .collect()
 }
 
-fn simulate_point(p: &Point, modes: &ModesCache, opts: &RunOptions) -> Result<RunReport, StudyError> {
+fn simulate_point(
+    p: &Point,
+    modes: &ModesCache,
+    opts: &RunOptions,
+) -> Result<RunReport, StudyError> {
     let spec = system_spec(&p.system).map_err(StudyError::Figure)?;
     let sys = build(&spec, modes).map_err(StudyError::Figure)?;
     run(&sys, opts).map_err(StudyError::Figure)
@@ -267,248 +285,17 @@ fn draw(
     dir: &Path,
     modes: &ModesCache,
 ) -> Result<Vec<PathBuf>, StudyError> {
-    match f {
-        FigureSpec::History {
-            file,
-            title,
-            quantity,
-            rows,
-            pantographs,
-        } => {
-            let rows = select(resolved, rows)?;
-            let names = legends(resolved, &rows);
-            let opts = RunOptions {
-                history_every: Some(2),
-                ..Default::default()
-            };
-            let mut plot = Plot {
-                title: title.clone(),
-                x_label: "time (s)".into(),
-                y_label: match quantity {
-                    Quantity::ContactForce => "contact force (N)",
-                    Quantity::Displacement => "displacement at the contact point (cm)",
-                    Quantity::ActuatorForce => "actuator force (N)",
-                }
-                .into(),
-                ..Default::default()
-            };
-            let mut color = 0;
-            for (&r, name) in rows.iter().zip(&names) {
-                let report = simulate_point(&resolved.points[r], modes, &opts)?;
-                let h = report
-                    .history
-                    .ok_or_else(|| StudyError::Figure("no history recorded".into()))?;
-                for &p in pantographs {
-                    let who = match (pantographs.len() > 1, rows.len() > 1) {
-                        (true, true) => format!("{name}, pantograph {}", p + 1),
-                        (true, false) => format!("pantograph {}", p + 1),
-                        (false, _) => name.clone(),
-                    };
-                    let pick = |g: &dyn Fn(&pancat_sim::trace::Sample) -> f64| -> Vec<(f64, f64)> {
-                        h.of(p).map(|s| (s.t, g(s))).collect()
-                    };
-                    let mut push = |name: String, points: Vec<(f64, f64)>, style| {
-                        plot.series.push(Series { name, points, style, color });
-                        color += 1;
-                    };
-                    match quantity {
-                        Quantity::ContactForce => push(who, pick(&|s| s.f_contact), Style::Line),
-                        Quantity::ActuatorForce => push(who, pick(&|s| s.f_actuator), Style::Line),
-                        Quantity::Displacement => {
-                            let pre = if rows.len() > 1 || pantographs.len() > 1 { format!("{who}: ") } else { String::new() };
-                            push(format!("{pre}catenary"), pick(&|s| 100.0 * s.y_cat), Style::Line);
-                            push(format!("{pre}head"), pick(&|s| 100.0 * s.y_head), Style::Dashed);
-                            push(format!("{pre}frame"), pick(&|s| 100.0 * s.y_frame), Style::Line);
-                        }
-                    }
-                }
-            }
-            if *quantity == Quantity::ContactForce {
-                plot.y_include.push(0.0);
-            }
-            Ok(vec![write_svg(dir, file, &plot)?])
-        }
-        FigureSpec::Snapshots {
-            file,
-            title,
-            row,
-            times,
-            per_figure,
-            sources,
-        } => {
-            let r = select(resolved, std::slice::from_ref(row))?[0];
-            let opts = RunOptions {
-                snapshot_times: times.clone(),
-                snapshot_points: 400,
-                ..Default::default()
-            };
-            let report = simulate_point(&resolved.points[r], modes, &opts)?;
-            let spec = system_spec(&resolved.points[r].system).map_err(StudyError::Figure)?;
-            let towers: Vec<f64> = build(&spec, modes)
-                .map_err(StudyError::Figure)?
-                .modes
-                .catenary
-                .towers
-                .iter()
-                .map(|t| t.position)
-                .collect();
-            let mut paths = Vec::new();
-            for (k, chunk) in report.snapshots.chunks((*per_figure).max(1)).enumerate() {
-                let mut plot = Plot {
-                    title: snapshot_title(
-                        title,
-                        &chunk.iter().map(|s| crate::format::round_significant(s.time, 6)).collect::<Vec<_>>(),
-                        sources.get(k),
-                    ),
-                    x_label: "position along the catenary (m)".into(),
-                    y_label: "contact-wire displacement (cm)".into(),
-                    towers: towers.clone(),
-                    ..Default::default()
-                };
-                for (c, s) in chunk.iter().enumerate() {
-                    plot.series.push(Series {
-                        name: format!("t = {} s", crate::format::label_number(s.time)),
-                        points: s.x.iter().zip(&s.contact_wire).map(|(&x, &y)| (x, 100.0 * y)).collect(),
-                        style: Style::Line,
-                        color: c,
-                    });
-                    plot.vlines.extend(s.pantographs.iter().map(|&x| (x, c)));
-                }
-                paths.push(write_svg(dir, &snapshot_file(file, k), &plot)?);
-            }
-            Ok(paths)
-        }
-        FigureSpec::Sweep {
-            file,
-            title,
-            x,
-            column,
-            series,
-        } => {
-            let ax = resolved
-                .axes
-                .iter()
-                .position(|a| a == x)
-                .ok_or_else(|| StudyError::Figure(format!("no axis `{x}`")))?;
-            let j = table
-                .columns
-                .iter()
-                .position(|c| &c.id == column)
-                .ok_or_else(|| StudyError::Figure(format!("no column `{column}`")))?;
-            let sa = match series {
-                Some(s) => Some(
-                    resolved
-                        .axes
-                        .iter()
-                        .position(|a| a == s)
-                        .ok_or_else(|| StudyError::Figure(format!("no axis `{s}`")))?,
-                ),
-                None => None,
-            };
-            let mut groups: Vec<String> = Vec::new();
-            for p in &resolved.points {
-                let g = sa.map(|a| p.labels[a].clone()).unwrap_or_default();
-                if !groups.contains(&g) {
-                    groups.push(g);
-                }
-            }
-            let unit = |a: usize| resolved.units[a].as_deref().map(|u| format!(" ({u})")).unwrap_or_default();
-            let mut plot = Plot {
-                title: title.clone(),
-                x_label: format!("{}{}", resolved.axes[ax], unit(ax)),
-                y_label: table.columns[j].label.clone(),
-                ..Default::default()
-            };
-            for (gi, g) in groups.iter().enumerate() {
-                let (mut ours, mut thesis) = (Vec::new(), Vec::new());
-                for (p, r) in resolved.points.iter().zip(&table.rows) {
-                    if sa.is_some_and(|a| &p.labels[a] != g) {
-                        continue;
-                    }
-                    let xv = p.labels[ax].parse::<f64>().ok().or(p.numbers[ax]).unwrap_or(p.index as f64);
-                    if let Some(v) = r.cells[j].ours {
-                        ours.push((xv, v));
-                    }
-                    if let Some(t) = r.cells[j].thesis.as_ref().and_then(|t| t.value) {
-                        thesis.push((xv, t));
-                    }
-                }
-                let name = |w: &str| match sa {
-                    Some(a) => format!("{w}, {} = {g}{}", resolved.axes[a], resolved.units[a].as_deref().map(|u| format!(" {u}")).unwrap_or_default()),
-                    None => w.to_string(),
-                };
-                plot.series.push(Series { name: name("ours"), points: ours, style: Style::Line, color: gi });
-                if !thesis.is_empty() {
-                    plot.series.push(Series { name: name("thesis"), points: thesis, style: Style::Markers, color: gi });
-                }
-            }
-            Ok(vec![write_svg(dir, file, &plot)?])
-        }
-        FigureSpec::Bode { file, title, rows, from, to } => {
-            let rows = select(resolved, rows)?;
-            let names = legends(resolved, &rows);
-            let mut plot = Plot {
-                title: title.clone(),
-                x_label: "frequency (Hz)".into(),
-                y_label: "contact force per unit wire displacement |F/y| (N/m)".into(),
-                log_x: true,
-                log_y: true,
-                ..Default::default()
-            };
-            for (c, (&r, name)) in rows.iter().zip(&names).enumerate() {
-                let p = &resolved.points[r];
-                let AnalysisSpec::Frequency { catenary_spring, pantograph, with_feedback, .. } =
-                    AnalysisSpec::from_value(&p.analysis)?
-                else {
-                    return Err(StudyError::Figure("a bode figure needs a frequency analysis".into()));
-                };
-                let spec = system_spec(&p.system).map_err(StudyError::Figure)?;
-                let ps = spec.pantographs.get(pantograph).ok_or_else(|| StudyError::Figure("no such pantograph".into()))?;
-                let fig = |e: pancat_sim::SimError| StudyError::Figure(e.to_string());
-                let model = LinearModel::from_pantograph(&Pantograph::from_spec(ps, "").map_err(fig)?, catenary_spring, with_feedback).map_err(fig)?;
-                let resp = model.frequency_response(&Frequencies::Log { from: *from, to: *to, points: 300 }).map_err(fig)?;
-                plot.series.push(Series {
-                    name: name.clone(),
-                    points: resp.rows.iter().map(|r| (r.frequency_hz, r.contact_force.magnitude)).collect(),
-                    style: Style::Line,
-                    color: c,
-                });
-                let thesis: Vec<(f64, f64)> = table.rows[r]
-                    .cells
-                    .iter()
-                    .zip(&table.settings["study"]["columns"].as_array().cloned().unwrap_or_default())
-                    .filter_map(|(cell, col)| Some((col.get("frequency")?.as_f64()?, cell.thesis.as_ref()?.value?)))
-                    .collect();
-                if !thesis.is_empty() {
-                    plot.series.push(Series { name: format!("thesis, {name}"), points: thesis, style: Style::Markers, color: c });
-                }
-            }
-            Ok(vec![write_svg(dir, file, &plot)?])
-        }
-        FigureSpec::Stiffness { file, title, rows } => {
-            let rows = select(resolved, rows)?;
-            let names = legends(resolved, &rows);
-            let mut plot = Plot {
-                title: title.clone(),
-                x_label: "distance from the tower (m)".into(),
-                y_label: "static stiffness of the contact wire (kN/m)".into(),
-                y_include: vec![0.0],
-                ..Default::default()
-            };
-            for (c, (&r, name)) in rows.iter().zip(&names).enumerate() {
-                let spec = system_spec(&resolved.points[r].system).map_err(StudyError::Figure)?;
-                let m = modes.get(&spec.catenary).map_err(StudyError::Figure)?;
-                let (a, b) = middle_span(&m);
-                let n = 300;
-                let points = (0..=n)
-                    .map(|i| {
-                        let x = a + (b - a) * i as f64 / n as f64;
-                        (x - a, m.static_stiffness(x) / 1000.0)
-                    })
-                    .collect();
-                plot.series.push(Series { name: name.clone(), points, style: Style::Line, color: c });
-            }
-            Ok(vec![write_svg(dir, file, &plot)?])
-        }
-    }
+    let draw = match f {
+        FigureSpec::History { .. } => time::history,
+        FigureSpec::Snapshots { .. } => time::snapshots,
+        FigureSpec::Sweep { .. } => charts::sweep,
+        FigureSpec::Bode { .. } => charts::bode,
+        FigureSpec::Stiffness { .. } => charts::stiffness,
+    };
+    draw(f, resolved, table, dir, modes)
+}
+
+/// The system description of a point, parsed.
+fn system_spec_of(p: &Point) -> Result<pancat_sim::SystemSpec, StudyError> {
+    system_spec(&p.system).map_err(StudyError::Figure)
 }

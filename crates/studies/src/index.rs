@@ -38,7 +38,10 @@ pub fn load_tables(
 /// Writes `results_root/README.md` for the studies of `studies_dir`.
 pub fn write_index(studies_dir: &Path, results_root: &Path) -> Result<(), StudyError> {
     let tables = load_tables(studies_dir, results_root)?;
-    write_atomic(&results_root.join("README.md"), index_markdown(&tables).as_bytes())
+    write_atomic(
+        &results_root.join("README.md"),
+        index_markdown(&tables).as_bytes(),
+    )
 }
 
 /// Counts of thesis numbers within a tolerance.
@@ -56,11 +59,10 @@ pub struct Share {
     pub loss_total: usize,
 }
 
-/// The share of thesis numbers reproduced, for time-domain tables
-/// (`time_domain = true`) or the others.
-pub fn share(tables: &[&ResultTable], time_domain: bool) -> Share {
+/// The share of thesis numbers reproduced in the tables that `pick` selects.
+pub fn share(tables: &[&ResultTable], pick: impl Fn(&ResultTable) -> bool) -> Share {
     let mut s = Share::default();
-    for t in tables.iter().filter(|t| t.time_domain == time_domain) {
+    for t in tables.iter().filter(|t| pick(t)) {
         for r in &t.rows {
             for c in &r.cells {
                 let Some(th) = &c.thesis else { continue };
@@ -114,8 +116,9 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
          Differences are 100·(ours − thesis)/thesis; a thesis \"Loss of Contact\" is \
          compared with whether our run separates. The model was not tuned to any table.\n\n",
     );
-    let time = share(&done, true);
-    let other = share(&done, false);
+    let time = share(&done, |t| t.time_domain);
+    let freq = share(&done, |t| t.analysis == "frequency");
+    let other = share(&done, |t| !t.time_domain && t.analysis != "frequency");
     s.push_str("## Summary\n\n");
     s.push_str(&format!(
         "- Time-domain numbers within 5% of the thesis: **{}/{} ({})**; within 10%: {}/{} ({}).\n",
@@ -130,21 +133,43 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
         "- Thesis \"Loss of Contact\" entries reproduced (ours separates too): {}/{}.\n",
         time.loss_agree, time.loss_total
     ));
-    s.push_str(&format!(
-        "- Frequency-response and other numbers within 5%: {}/{} ({}); within 10%: {}/{} ({}).\n",
-        other.within_5,
-        other.total,
-        pct(other.within_5, other.total),
-        other.within_10,
-        other.total,
-        pct(other.within_10, other.total)
-    ));
-    let bests: Vec<_> = done.iter().flat_map(|t| t.best.iter().map(move |b| (t, b))).collect();
+    for (what, x) in [
+        ("Frequency-response numbers (Tables 3.6–3.13)", freq),
+        ("Other numbers (stiffness, LQR gains)", other),
+    ] {
+        s.push_str(&format!(
+            "- {what} within 5%: {}/{} ({}); within 10%: {}/{} ({}).\n",
+            x.within_5,
+            x.total,
+            pct(x.within_5, x.total),
+            x.within_10,
+            x.total,
+            pct(x.within_10, x.total)
+        ));
+    }
+    s.push_str(
+        "- Values marked (excl.) — misprints, and values repeated from another table or \
+         given for reference — are shown but left out of these counts.\n",
+    );
+    let bests: Vec<_> = done
+        .iter()
+        .flat_map(|t| t.best.iter().map(move |b| (t, b)))
+        .collect();
     let judged = bests.iter().filter(|(_, b)| b.agrees.is_some()).count();
     let agree = bests.iter().filter(|(_, b)| b.agrees == Some(true)).count();
     s.push_str(&format!(
         "- Best settings (least value) that fall where the thesis's do: {agree}/{judged}.\n"
     ));
+    s.push_str(
+        "\nThe differences over 5% are listed with their explanation under *Large \
+         differences* (over 10%) and in each study's discussion; most are unstated settings \
+         of the thesis (the catenary spring of its frequency program, the shape of its sag, \
+         what it counted as a loss of contact) and a few are real disagreements (the spring \
+         suspension at 135 km/h, the active pantograph under sag). Study 28 shows that the \
+         thesis's settings are far from converged: with M = 160 the baseline's ΔF at \
+         170 km/h is 39% higher, so these are reproductions of the thesis's model, not \
+         converged predictions.\n",
+    );
     let missing: Vec<&str> = tables
         .iter()
         .filter(|(_, t)| t.is_none())
@@ -153,7 +178,9 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
     if !missing.is_empty() {
         s.push_str(&format!("- Not run yet: {}.\n", missing.join(", ")));
     }
-    s.push_str("\n## Studies\n\n| study | thesis | title | points | errors |\n|---|---|---|---:|---:|\n");
+    s.push_str(
+        "\n## Studies\n\n| study | thesis | title | points | errors |\n|---|---|---|---:|---:|\n",
+    );
     for (name, t) in tables {
         match t {
             Some(t) => s.push_str(&format!(
@@ -169,7 +196,12 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
     if !bests.is_empty() {
         s.push_str("\n## Best settings\n\n");
         for (t, b) in &bests {
-            s.push_str(&format!("- [{}]({}/table.md): {}\n", t.study, t.study, best_sentence(b)));
+            s.push_str(&format!(
+                "- [{}]({}/table.md): {}\n",
+                t.study,
+                t.study,
+                best_sentence(b)
+            ));
         }
     }
     s.push_str(
@@ -206,7 +238,16 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
                 let is_large = cl.diff_pct.is_some_and(|d| d.abs() > LARGE_DIFFERENCE_PCT)
                     || cl.agrees == Some(false);
                 if is_large && !th.exclude {
-                    large.push((t.study.clone(), th.source.clone(), row, c.label.clone(), thesis, ours, diff, note));
+                    large.push((
+                        t.study.clone(),
+                        th.source.clone(),
+                        row,
+                        c.label.clone(),
+                        thesis,
+                        ours,
+                        diff,
+                        note,
+                    ));
                 }
             }
         }
@@ -219,7 +260,11 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
         s.push_str("None.\n");
     }
     for (study, source, row, label, thesis, ours, diff, note) in large {
-        let why = if note.is_empty() { "(no explanation recorded)".to_string() } else { note };
+        let why = if note.is_empty() {
+            "(no explanation recorded)".to_string()
+        } else {
+            note
+        };
         s.push_str(&format!(
             "- {study} ({source}), {row}, {label}: thesis {thesis}, ours {ours} ({diff}). {why}\n"
         ));
@@ -229,7 +274,10 @@ pub fn index_markdown(tables: &[(String, Option<ResultTable>)]) -> String {
         if t.discussion.is_empty() {
             continue;
         }
-        s.push_str(&format!("### [{}]({}/table.md) — {}\n\n", t.study, t.study, t.title));
+        s.push_str(&format!(
+            "### [{}]({}/table.md) — {}\n\n",
+            t.study, t.study, t.title
+        ));
         for p in &t.discussion {
             s.push_str(p);
             s.push_str("\n\n");

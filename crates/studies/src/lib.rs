@@ -34,8 +34,9 @@
 //!   `catenaries`; the points are the axes' cartesian product (a grid).
 //!   Speed is the axis `speed_kmh`; a path starting with `analysis.` sets
 //!   a field of the analysis.
-//! * **analysis** — `time`, `frequency`, `loss_of_contact`, `stiffness`
-//!   ([`analyses`] lists each kind's settings and outputs).
+//! * **analysis** — `time`, `frequency`, `loss_of_contact`, `stiffness`,
+//!   `lqr`, `optimize` ([`analyses`] and [`design`] list each kind's
+//!   settings and outputs).
 //! * **columns** — which outputs become columns, in which unit
 //!   (`scale`) and with how many decimals (`digits`).
 //! * **thesis** — the thesis's values, matched to rows by axis labels
@@ -48,6 +49,7 @@
 
 pub mod analyses;
 pub mod cache;
+pub mod design;
 pub mod figures;
 pub mod format;
 pub mod index;

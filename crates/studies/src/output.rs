@@ -236,12 +236,20 @@ pub fn csv(table: &ResultTable) -> String {
         }
     }
     head.push("error".into());
-    let mut s = head.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",");
+    let mut s = head
+        .iter()
+        .map(|h| csv_field(h))
+        .collect::<Vec<_>>()
+        .join(",");
     s.push('\n');
     for r in &table.rows {
         let mut f: Vec<String> = r.labels.clone();
         for (c, cell) in table.columns.iter().zip(&r.cells) {
-            f.push(if r.error.is_some() { String::new() } else { cell.text.replace('—', "") });
+            f.push(if r.error.is_some() {
+                String::new()
+            } else {
+                cell.text.replace('—', "")
+            });
             if c.has_thesis {
                 let t = cell.thesis.as_ref();
                 f.push(t.map(|t| t.text.clone()).unwrap_or_default());

@@ -70,8 +70,7 @@ pub fn load_json(dir: &Path, rel: &str) -> Result<Value, StudyError> {
     let path = dir.join(rel);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| StudyError::Io(format!("cannot read {}: {e}", path.display())))?;
-    serde_json::from_str(&text)
-        .map_err(|e| bad(format!("{}: {e}", path.display())))
+    serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
 }
 
 fn source_value(dir: &Path, s: &Source) -> Result<Value, StudyError> {
@@ -236,7 +235,12 @@ fn levels(dir: &Path, axis: &Axis) -> Result<Vec<Level>, StudyError> {
     Ok(out)
 }
 
-fn apply_set(system: &mut Value, analysis: &mut Value, path: &str, v: Value) -> Result<(), StudyError> {
+fn apply_set(
+    system: &mut Value,
+    analysis: &mut Value,
+    path: &str,
+    v: Value,
+) -> Result<(), StudyError> {
     let r = match path.strip_prefix("analysis.") {
         Some(rest) => pancat_sim::spec::set_path(analysis, rest, v),
         None => pancat_sim::spec::set_path(system, path, v),

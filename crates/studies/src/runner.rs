@@ -269,7 +269,11 @@ impl Runner {
     }
 
     /// Runs every study of `studies_dir` and writes `results_root/README.md`.
-    pub fn run_all(&self, studies_dir: &Path, results_root: &Path) -> Result<Vec<StudyRun>, StudyError> {
+    pub fn run_all(
+        &self,
+        studies_dir: &Path,
+        results_root: &Path,
+    ) -> Result<Vec<StudyRun>, StudyError> {
         let mut runs = Vec::new();
         for f in study_files(studies_dir)? {
             runs.push(self.run_study(&f, results_root)?);

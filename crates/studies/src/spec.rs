@@ -158,6 +158,10 @@ pub struct Column {
     /// same row instead of the output itself: 100 (this / that − 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub relative_to: Option<OutputRef>,
+    /// Explains the differences over 5% from the thesis in this column: the
+    /// note of every such value that has no note of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub difference_note: Option<String>,
 }
 
 /// Another output of the same row.

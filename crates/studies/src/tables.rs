@@ -91,7 +91,7 @@ pub struct Cell {
     pub ours: Option<f64>,
     /// Ours as shown.
     pub text: String,
-    /// Whether our run lost contact (time-domain force columns).
+    /// Whether our run lost contact (ΔF columns).
     pub lost_contact: bool,
     /// The thesis's value, if it gives one.
     pub thesis: Option<ThesisCell>,
@@ -140,7 +140,11 @@ pub struct BestResult {
 
 const LOSS: &str = "loss of contact";
 
-fn thesis_cell(v: &ThesisValue, source: &str, row_note: &Option<String>) -> Result<ThesisCell, StudyError> {
+fn thesis_cell(
+    v: &ThesisValue,
+    source: &str,
+    row_note: &Option<String>,
+) -> Result<ThesisCell, StudyError> {
     let (value, note, exclude) = match v {
         ThesisValue::Number(n) => (Value::from(*n), None, false),
         ThesisValue::Text(t) => (Value::String(t.clone()), None, false),
@@ -222,16 +226,23 @@ pub fn build(
             .iter()
             .zip(&ids)
             .map(|(c, id)| {
-                let raw = outputs.get(&c.key()).copied().and_then(|v| match &c.relative_to {
-                    None => Some(v * c.scale),
-                    Some(r) => outputs.get(&r.key()).map(|w| 100.0 * (v / w - 1.0)),
-                });
+                let raw = outputs
+                    .get(&c.key())
+                    .copied()
+                    .and_then(|v| match &c.relative_to {
+                        None => Some(v * c.scale),
+                        Some(r) => outputs.get(&r.key()).map(|w| 100.0 * (v / w - 1.0)),
+                    });
+                // Marked on ΔF columns only (the thesis's "Loss of Contact" entries).
                 let lost = outputs
                     .get(&output_key("lost_contact", c.pantograph, None))
                     .is_some_and(|&v| v > 0.0)
-                    && c.frequency.is_none();
-                let th = thesis[p.index].get(id).cloned();
-                let ours = raw.filter(|v| v.is_finite()).map(|v| round_significant(v, 9));
+                    && c.output == "delta_f"
+                    && c.relative_to.is_none();
+                let mut th = thesis[p.index].get(id).cloned();
+                let ours = raw
+                    .filter(|v| v.is_finite())
+                    .map(|v| round_significant(v, 9));
                 let text = match (ours, result) {
                     (_, Err(_)) => "error".to_string(),
                     (Some(v), _) => fixed(v, c.digits),
@@ -247,6 +258,12 @@ pub fn build(
                     }
                     _ => (None, None),
                 };
+                let off = diff_pct.is_some_and(|d| d.abs() > 5.0) || agrees == Some(false);
+                if let (Some(t), Some(n), true) = (th.as_mut(), &c.difference_note, off) {
+                    if t.note.is_none() {
+                        t.note = Some(n.clone());
+                    }
+                }
                 Cell {
                     ours,
                     text,
@@ -311,7 +328,11 @@ pub fn build(
     Ok(table)
 }
 
-fn best(study: &Study, resolved: &Resolved, table: &ResultTable) -> Result<Vec<BestResult>, StudyError> {
+fn best(
+    study: &Study,
+    resolved: &Resolved,
+    table: &ResultTable,
+) -> Result<Vec<BestResult>, StudyError> {
     let axes = &resolved.axes;
     let mut out = Vec::new();
     for b in &study.best {
@@ -359,7 +380,12 @@ fn best(study: &Study, resolved: &Resolved, table: &ResultTable) -> Result<Vec<B
         };
         for g in groups {
             let members: Vec<usize> = (0..table.rows.len())
-                .filter(|&i| within.iter().zip(&g).all(|(&a, l)| &table.rows[i].labels[a] == l))
+                .filter(|&i| {
+                    within
+                        .iter()
+                        .zip(&g)
+                        .all(|(&a, l)| &table.rows[i].labels[a] == l)
+                })
                 .collect();
             let ours_of = |i: usize| -> Option<f64> {
                 let c = &table.rows[i].cells[j];
@@ -369,7 +395,11 @@ fn best(study: &Study, resolved: &Resolved, table: &ResultTable) -> Result<Vec<B
                 let c = table.rows[i].cells[j].thesis.as_ref()?;
                 c.value.filter(|_| !c.exclude)
             };
-            let with_thesis: Vec<usize> = members.iter().copied().filter(|&i| thesis_of(i).is_some()).collect();
+            let with_thesis: Vec<usize> = members
+                .iter()
+                .copied()
+                .filter(|&i| thesis_of(i).is_some())
+                .collect();
             let claim = b.thesis.iter().find(|c| {
                 c.at.iter().all(|(k, v)| {
                     within
@@ -389,10 +419,19 @@ fn best(study: &Study, resolved: &Resolved, table: &ResultTable) -> Result<Vec<B
                         c.best
                     )));
                 }
-                (members.clone(), row, c.source.clone().or(Some(study.source.clone())))
+                (
+                    members.clone(),
+                    row,
+                    c.source.clone().or(Some(study.source.clone())),
+                )
             } else if !with_thesis.is_empty() {
                 let row = arg(&with_thesis, &thesis_of);
-                let src = row.and_then(|i| table.rows[i].cells[j].thesis.as_ref().map(|t| t.source.clone()));
+                let src = row.and_then(|i| {
+                    table.rows[i].cells[j]
+                        .thesis
+                        .as_ref()
+                        .map(|t| t.source.clone())
+                });
                 (with_thesis.clone(), row, src)
             } else {
                 (members.clone(), None, None)
@@ -401,12 +440,20 @@ fn best(study: &Study, resolved: &Resolved, table: &ResultTable) -> Result<Vec<B
             let overall = arg(&members, &ours_of);
             let show = |i: usize| -> String {
                 let r = &table.rows[i];
-                let what = if others.is_empty() { "—".to_string() } else { desc(&r.labels, &others) };
+                let what = if others.is_empty() {
+                    "—".to_string()
+                } else {
+                    desc(&r.labels, &others)
+                };
                 format!("{what} ({})", r.cells[j].text)
             };
             let show_thesis = |i: usize| -> String {
                 let r = &table.rows[i];
-                let what = if others.is_empty() { "—".to_string() } else { desc(&r.labels, &others) };
+                let what = if others.is_empty() {
+                    "—".to_string()
+                } else {
+                    desc(&r.labels, &others)
+                };
                 match &r.cells[j].thesis {
                     Some(t) => format!("{what} ({})", t.text),
                     None => what,
@@ -414,7 +461,12 @@ fn best(study: &Study, resolved: &Resolved, table: &ResultTable) -> Result<Vec<B
             };
             out.push(BestResult {
                 column: table.columns[j].label.clone(),
-                group: desc(&g, &within),
+                group: within
+                    .iter()
+                    .zip(&g)
+                    .map(|(&a, l)| format!("{} = {l}", axes[a]))
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 ours: ours.map(show).unwrap_or_else(|| "—".into()),
                 thesis: thesis_row.map(show_thesis),
                 thesis_source: source,

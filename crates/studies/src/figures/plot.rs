@@ -72,7 +72,7 @@ fn tick(v: f64) -> String {
         return "0".into();
     }
     let a = v.abs();
-    let s = if a >= 1e5 || a < 1e-3 {
+    let s = if !(1e-3..1e5).contains(&a) {
         format!("{v:.0e}")
     } else if a >= 100.0 {
         format!("{v:.0}")
@@ -88,6 +88,39 @@ fn tick(v: f64) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         s
+    }
+}
+
+/// A tick-label formatter.
+type Formatter<'a> = dyn Fn(&f64) -> String + 'a;
+
+/// Labels of a logarithmic axis: only 1, 2 and 5 times a power of ten,
+/// each once.
+#[derive(Default)]
+struct LogTicks {
+    shown: std::cell::RefCell<Vec<String>>,
+}
+
+impl LogTicks {
+    fn label(&self, v: f64) -> String {
+        if v.is_nan() || v <= 0.0 {
+            return String::new();
+        }
+        let decade = 10f64.powf(v.log10().floor());
+        let m = v / decade;
+        let nice = [1.0, 2.0, 5.0, 10.0]
+            .iter()
+            .any(|n| (m - n).abs() < 0.02 * n);
+        if !nice {
+            return String::new();
+        }
+        let text = tick(crate::format::round_significant(v, 2));
+        let mut shown = self.shown.borrow_mut();
+        if shown.contains(&text) {
+            return String::new();
+        }
+        shown.push(text.clone());
+        text
     }
 }
 
@@ -135,10 +168,24 @@ pub fn render(plot: &Plot) -> Result<String, String> {
     {
         let root = SVGBackend::with_string(&mut buf, (900, 540)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let xs = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let xs = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0));
         let (x0, x1) = extent(xs.chain(plot.vlines.iter().map(|v| v.0)), plot.log_x);
-        let ys = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let ys = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1));
         let (y0, y1) = bounds(ys.chain(plot.y_include.iter().copied()), plot.log_y);
+        // Headroom for the legend, top right.
+        let rows = plot.series.len() as f64;
+        let room = (0.06 + 0.045 * rows).min(0.45);
+        let y1 = if plot.log_y {
+            y1 * (y1 / y0).powf(room)
+        } else {
+            y1 + room * (y1 - y0)
+        };
         match (plot.log_x, plot.log_y) {
             (false, false) => chart(&root, plot, x0..x1, y0..y1),
             (true, false) => chart(&root, plot, (x0..x1).log_scale(), y0..y1),
@@ -171,11 +218,17 @@ where
         .build_cartesian_2d(x, y)
         .map_err(err)?;
     let fmt = |v: &f64| tick(*v);
+    let log_x = LogTicks::default();
+    let log_y = LogTicks::default();
+    let fx = |v: &f64| log_x.label(*v);
+    let fy = |v: &f64| log_y.label(*v);
+    let fx: &Formatter = if plot.log_x { &fx } else { &fmt };
+    let fy: &Formatter = if plot.log_y { &fy } else { &fmt };
     c.configure_mesh()
         .x_desc(plot.x_label.as_str())
         .y_desc(plot.y_label.as_str())
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
+        .x_label_formatter(fx)
+        .y_label_formatter(fy)
         .axis_desc_style(("sans-serif", 16))
         .label_style(("sans-serif", 13))
         .light_line_style(RGBColor(235, 235, 235))
@@ -205,10 +258,15 @@ where
         let col = color(s.color);
         match s.style {
             Style::Line => c
-                .draw_series(LineSeries::new(s.points.iter().copied(), col.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    col.stroke_width(2),
+                ))
                 .map_err(err)?
                 .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))),
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                }),
             Style::Dashed => c
                 .draw_series(DashedLineSeries::new(
                     s.points.iter().copied(),
@@ -218,13 +276,11 @@ where
                 ))
                 .map_err(err)?
                 .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], col.stroke_width(2))),
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 8, y)], col.stroke_width(2))
+                }),
             Style::Markers => c
-                .draw_series(
-                    s.points
-                        .iter()
-                        .map(|&p| Circle::new(p, 5, col.filled())),
-                )
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 5, col.filled())))
                 .map_err(err)?
                 .label(s.name.as_str())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled())),

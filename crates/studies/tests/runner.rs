@@ -1,0 +1,188 @@
+//! The runner's guarantees: the same bytes whatever the thread count, an
+//! interrupted run leaves the previous results intact and a rerun computes
+//! only the missing points, a failing point is recorded and the others go
+//! on, and an out-of-date cache is dropped.
+
+use std::path::{Path, PathBuf};
+
+use pancat_studies::points::resolve;
+use pancat_studies::{Runner, RunnerOptions, Study, StudyRun};
+
+/// The workspace's `studies/` folder.
+fn studies_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies")
+}
+
+/// A fresh, empty temporary folder for one test.
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pancat-studies-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A 1.5 s baseline study over B_H × B_f: `bh.len() * bf.len()` points.
+fn grid_study(bh: &[f64], bf: &[f64]) -> Study {
+    let text = serde_json::json!({
+        "title": "test grid",
+        "source": "Table 3.14",
+        "base": "systems/baseline.json",
+        "overrides": { "duration": 1.5 },
+        "axes": [
+            { "name": "B_H", "path": "pantographs[0].head_damping", "values": bh },
+            { "name": "B_f", "path": "pantographs[0].frame_damping", "values": bf }
+        ],
+        "analysis": { "kind": "time" },
+        "columns": [
+            { "label": "ΔF (N)", "output": "delta_f", "digits": 3 },
+            { "label": "peak (cm)", "output": "peak_uplift", "scale": 100, "digits": 4 }
+        ],
+        "thesis": [ { "where": { "B_H": 130, "B_f": 30 }, "values": { "delta_f": 130 } } ],
+        "best": [ { "column": "delta_f" } ]
+    })
+    .to_string();
+    Study::from_json(&text).unwrap()
+}
+
+fn run(study: &Study, out: &Path, options: RunnerOptions) -> StudyRun {
+    let resolved = resolve(study, &studies_dir()).unwrap();
+    Runner::new(options)
+        .unwrap()
+        .run_resolved("grid", study, &resolved, out)
+        .unwrap()
+}
+
+fn options(fresh: bool, limit: Option<usize>, threads: Option<usize>) -> RunnerOptions {
+    RunnerOptions {
+        fresh,
+        limit,
+        progress: false,
+        figures: false,
+        threads,
+    }
+}
+
+fn tables(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    ["table.md", "table.csv", "table.json"]
+        .iter()
+        .map(|f| (f.to_string(), std::fs::read(dir.join(f)).unwrap()))
+        .collect()
+}
+
+#[test]
+fn one_thread_and_several_give_the_same_bytes() {
+    let bh = [50.0, 75.0, 100.0, 130.0, 175.0, 250.0, 500.0, 1000.0];
+    let bf = [0.0, 30.0, 60.0, 100.0, 200.0, 300.0, 500.0];
+    let study = grid_study(&bh, &bf);
+    let one = temp("threads-1");
+    let many = temp("threads-n");
+    let pool = temp("threads-pool");
+    let r1 = run(&study, &one, options(true, None, Some(1)));
+    assert_eq!(r1.points, 56);
+    assert_eq!(r1.computed, 56);
+    let rn = run(&study, &many, options(true, None, Some(3)));
+    assert_eq!(rn.computed, 56);
+    assert_eq!(tables(&one), tables(&many));
+    // The caller's own pool (rayon::ThreadPoolBuilder), as `pancat` could install it.
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    p.install(|| run(&study, &pool, options(true, None, None)));
+    assert_eq!(tables(&one), tables(&pool));
+    // And from the cache: the same bytes again, nothing recomputed.
+    let again = run(&study, &many, options(false, None, Some(2)));
+    assert_eq!((again.computed, again.reused), (0, 56));
+    assert_eq!(tables(&one), tables(&many));
+    for d in [one, many, pool] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn an_interrupted_run_keeps_the_results_and_a_rerun_computes_only_what_is_missing() {
+    let out = temp("resume");
+    let small = grid_study(&[130.0, 250.0], &[30.0, 60.0]);
+    let first = run(&small, &out, options(true, None, None));
+    assert!(first.complete);
+    let before = tables(&out);
+    // The study grows by 6 points; the run is stopped after 4 of them.
+    let big = grid_study(&[130.0, 250.0, 500.0], &[30.0, 60.0, 100.0]);
+    let stopped = run(&big, &out, options(false, Some(4), None));
+    assert!(!stopped.complete);
+    assert_eq!((stopped.computed, stopped.reused), (4, 4));
+    assert_eq!(
+        tables(&out),
+        before,
+        "an interrupted run must leave the results intact"
+    );
+    // The rerun computes only the 1 point still missing.
+    let resumed = run(&big, &out, options(false, None, None));
+    assert!(resumed.complete);
+    assert_eq!((resumed.computed, resumed.reused), (1, 8));
+    assert!(!resumed.cache_dropped);
+    // And its tables are those of a run from scratch.
+    let scratch = temp("resume-scratch");
+    run(&big, &scratch, options(true, None, None));
+    assert_eq!(tables(&out), tables(&scratch));
+    // `fresh` ignores the cache.
+    let fresh = run(&big, &out, options(true, None, None));
+    assert_eq!((fresh.computed, fresh.reused), (9, 0));
+    let _ = std::fs::remove_dir_all(out);
+    let _ = std::fs::remove_dir_all(scratch);
+}
+
+#[test]
+fn a_failing_point_is_recorded_and_the_others_go_on() {
+    let out = temp("failing");
+    // A negative head damping is invalid: that point fails, the others run.
+    let study = grid_study(&[130.0, -1.0, 250.0], &[30.0]);
+    let r = run(&study, &out, options(true, None, None));
+    assert!(r.complete);
+    assert_eq!((r.points, r.failed), (3, 1));
+    let t = r.table.unwrap();
+    assert!(t.rows[1].error.as_deref().unwrap().contains("head_damping"));
+    assert!(t.rows[0].error.is_none() && t.rows[2].error.is_none());
+    assert!(t.rows[0].cells[0].ours.unwrap() > 0.0);
+    let md = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert!(md.contains("Errors:") && md.contains("head_damping"));
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn an_out_of_date_cache_is_dropped() {
+    let out = temp("stale");
+    let study = grid_study(&[130.0, 250.0], &[30.0]);
+    run(&study, &out, options(true, None, None));
+    let good = tables(&out);
+    // Tamper with every cached value, as if the model had changed since.
+    let cache = out.join(".points.jsonl");
+    let text = std::fs::read_to_string(&cache).unwrap();
+    let tampered: String = text
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            for (_, bits) in v["outputs"].as_object_mut().unwrap() {
+                *bits = serde_json::json!(format!("{:016x}", 1.0f64.to_bits()));
+            }
+            v.to_string() + "\n"
+        })
+        .collect();
+    std::fs::write(&cache, tampered).unwrap();
+    let r = run(&study, &out, options(false, None, None));
+    assert!(r.cache_dropped);
+    assert_eq!((r.computed, r.reused), (2, 0));
+    assert_eq!(tables(&out), good);
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn every_study_file_parses_and_resolves() {
+    let files = pancat_studies::study_files(&studies_dir()).unwrap();
+    assert!(files.len() >= 20);
+    for f in files {
+        let s = pancat_studies::load_study(&f).unwrap();
+        let r = resolve(&s, f.parent().unwrap()).unwrap();
+        assert!(!r.points.is_empty(), "{}", f.display());
+    }
+}
