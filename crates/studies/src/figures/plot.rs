@@ -72,7 +72,7 @@ fn tick(v: f64) -> String {
         return "0".into();
     }
     let a = v.abs();
-    let s = if !(1e-3..1e5).contains(&a) {
+    let s = if !(1e-3..1e6).contains(&a) {
         format!("{v:.0e}")
     } else if a >= 100.0 {
         format!("{v:.0}")
