@@ -360,3 +360,73 @@ pub fn describe(axes: &[String], point: &Point) -> String {
         .collect::<Vec<_>>()
         .join(", ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn study(axes: serde_json::Value) -> Study {
+        serde_json::from_value(serde_json::json!({
+            "title": "t", "source": "s",
+            "base": { "speed_kmh": 170, "catenary": { "sag": 0 }, "pantographs": [ { "head_mass": 9.1 } ] },
+            "overrides": { "speed_kmh": 150 },
+            "axes": axes,
+            "analysis": { "kind": "time" },
+            "columns": []
+        }))
+        .unwrap()
+    }
+
+    #[test]
+    fn grids_ranges_zips_and_overrides() {
+        let s = study(serde_json::json!([
+            { "name": "sag", "path": "catenary.sag", "range": { "from": 0, "to": 0.06, "step": 0.02 } },
+            { "name": "p", "zip": [
+                { "path": "pantographs[0].head_mass", "values": [9.1, 7.28] },
+                { "path": "analysis.catenary_spring", "values": [5450, null] } ] }
+        ]));
+        let r = resolve(&s, Path::new(".")).unwrap();
+        assert_eq!(r.points.len(), 8);
+        let labels: Vec<_> = r.points.iter().map(|p| p.labels.join("|")).collect();
+        assert_eq!(labels[0], "0|9.1 / 5450");
+        assert_eq!(labels[3], "0.02|7.28 / none");
+        assert_eq!(labels[7], "0.06|7.28 / none");
+        let p = &r.points[3];
+        assert_eq!(p.system["catenary"]["sag"], serde_json::json!(0.02));
+        assert_eq!(
+            p.system["pantographs"][0]["head_mass"],
+            serde_json::json!(7.28)
+        );
+        assert_eq!(p.system["speed_kmh"], serde_json::json!(150));
+        assert_eq!(p.analysis["catenary_spring"], Value::Null);
+        assert_eq!(
+            r.points[0].analysis["catenary_spring"],
+            serde_json::json!(5450)
+        );
+        let at =
+            serde_json::from_value(serde_json::json!({ "sag": 0.02, "p": "7.28 / none" })).unwrap();
+        assert!(matches(&r.axes, p, &at).unwrap());
+        assert!(!matches(&r.axes, &r.points[2], &at).unwrap());
+    }
+
+    #[test]
+    fn bad_axes_are_refused() {
+        let dup = study(serde_json::json!([
+            { "name": "a", "path": "speed_kmh", "values": [1, 2], "labels": ["x", "x"] }
+        ]));
+        assert!(resolve(&dup, Path::new(".")).is_err());
+        let two = study(serde_json::json!([
+            { "name": "a", "path": "speed_kmh", "values": [1], "range": { "from": 0, "to": 1, "count": 2 } }
+        ]));
+        assert!(resolve(&two, Path::new(".")).is_err());
+        let unequal = study(serde_json::json!([
+            { "name": "a", "zip": [ { "path": "x", "values": [1, 2] }, { "path": "y", "values": [1] } ] }
+        ]));
+        assert!(resolve(&unequal, Path::new(".")).is_err());
+        let bad_where =
+            study(serde_json::json!([{ "name": "a", "path": "speed_kmh", "values": [1] }]));
+        let r = resolve(&bad_where, Path::new(".")).unwrap();
+        let at = serde_json::from_value(serde_json::json!({ "b": 1 })).unwrap();
+        assert!(matches(&r.axes, &r.points[0], &at).is_err());
+    }
+}
