@@ -519,9 +519,7 @@ cases! {
     sag_at_bound => sim(Set(&[("catenary.sag", "19.66")]), Finite);
     unstable_feedback_stops_before_the_window => sim(Set(&[("pantographs[0].feedback", r#"{"c4": -1e5}"#), ("time_step", "1e-4"), ("duration", "1")]), NonFiniteStatus);
     /// Unstable feedback (negative frame damping) is legal: the run stops
-    /// with a `non_finite` status, but the metrics accumulated until then
-    /// hold inf (null in --json, `inf` in the text output).
-    #[ignore = "reported: a non_finite run's metrics hold inf (std_force null in --json, `inf N` in the text)"]
+    /// with a `non_finite` status and finite metrics.
     unstable_feedback_stops_non_finite => sim(Set(&[("pantographs[0].feedback", r#"{"c4": -1e4}"#)]), NonFiniteStatus);
 
     // ---- warnings: legal but suspicious input runs and warns
@@ -536,7 +534,6 @@ cases! {
 /// `SimError::Json` is `#[error("{0}")]` with `#[from]`, so it displays its
 /// source, and the CLI's `{:#}` appends that source again.
 #[test]
-#[ignore = "reported: JSON errors print their message twice (crates/sim/src/error.rs, SimError::Json)"]
 fn json_error_message_printed_once() {
     let path = PathBuf::from(format!("{ROOT}/tests/data/bad/malformed.json"));
     let out = pancat(&["simulate".into(), path.display().to_string()], HANG);

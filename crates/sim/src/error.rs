@@ -17,7 +17,7 @@ pub enum SimError {
         rule: String,
     },
     /// The description is not valid JSON or does not match the format.
-    #[error("{0}")]
+    #[error(transparent)]
     Json(#[from] serde_json::Error),
     /// The time step is past the RK4 stability limit.
     #[error(

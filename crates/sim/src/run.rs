@@ -25,6 +25,9 @@ pub struct RunOptions {
     pub snapshot_points: usize,
 }
 
+/// A contact force (N) or wire displacement (m) beyond this ends a run as diverged.
+pub const DIVERGENCE_LIMIT: f64 = 1e100;
+
 /// Largest history a run may record, bytes.
 pub const MAX_HISTORY_BYTES: usize = 2 << 30;
 
@@ -34,7 +37,9 @@ pub const MAX_HISTORY_BYTES: usize = 2 << 30;
 pub enum RunStatus {
     /// The run reached its end.
     Completed,
-    /// The state became non-finite: the time and the first quantity affected.
+    /// The state became non-finite, or a contact force or wire displacement
+    /// passed [`DIVERGENCE_LIMIT`]: the time and the first quantity affected.
+    /// The metrics cover the samples before it.
     NonFinite {
         /// Time of the step that produced it, s.
         time: f64,
@@ -170,6 +175,20 @@ pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> 
             }
             &last_contacts
         };
+        // A contact force or wire displacement past any representable physics
+        // means the run has diverged: stop before the sample spoils the metrics
+        // (their sums of squares must stay finite).
+        if let Some(p) = contacts.iter().position(|c| {
+            c.is_some_and(|(y, f)| !(f.abs() <= DIVERGENCE_LIMIT && y.abs() <= DIVERGENCE_LIMIT))
+        }) {
+            status = RunStatus::NonFinite {
+                time: t,
+                quantity: format!(
+                    "pantographs[{p}].contact_force (diverged past {DIVERGENCE_LIMIT:e})"
+                ),
+            };
+            break;
+        }
         let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
         for (p, (monitor, contact)) in monitors.iter_mut().zip(contacts).enumerate() {
             let Some((y_cat, compression)) = *contact else {

@@ -483,10 +483,9 @@ fn unstable_feedback_before_the_window_is_a_clean_non_finite_outcome() {
     assert_finite_metrics(&r);
 }
 
-/// Diverging inside the window, the metrics accumulated until then hold
-/// inf (`std_force`), which `--json` prints as null and the text as `inf`.
+/// Diverging inside the window, the run stops as `NonFinite` before a
+/// diverged sample reaches the metrics, which stay finite.
 #[test]
-#[ignore = "reported: a NonFinite run's metrics hold inf (std_force), null in --json (metrics.rs / run.rs)"]
 fn unstable_feedback_in_the_window_gives_finite_metrics() {
     let r = run_outcome(&[
         ("pantographs[0].feedback", json!({"c4": -1e4})),

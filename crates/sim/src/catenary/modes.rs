@@ -381,28 +381,30 @@ impl Modes {
     /// to a largest displacement of 1 m on either wire.
     pub fn report(&self) -> Vec<ModeInfo> {
         let m_terms = self.catenary.sine_terms;
-        let l = self.catenary.length;
         let points = 16 * m_terms + 1;
-        let grid: Vec<Vec<f64>> = (0..=points)
-            .map(|j| sines(m_terms, l, j as f64 * l / points as f64))
-            .collect();
+        let mut grid = DMatrix::<f64>::zeros(points + 1, m_terms);
+        let (mut s, mut c) = (vec![0.0; m_terms], vec![0.0; m_terms]);
+        for j in 0..=points {
+            sin_cos_series(
+                std::f64::consts::PI * j as f64 / points as f64,
+                &mut s,
+                &mut c,
+            );
+            grid.row_mut(j).copy_from_slice(&s);
+        }
+        // Shapes of every mode on the grid, one matrix product per wire.
+        let messenger = &grid * self.amplitudes.rows(0, m_terms);
+        let contact = &grid * self.amplitudes.rows(m_terms, m_terms);
         (0..self.n_modes())
             .map(|i| {
-                let mut peak = 0.0f64;
-                let mut contact_peak = 0.0f64;
-                for s in &grid {
-                    let a: f64 = (0..m_terms).map(|m| self.amplitudes[(m, i)] * s[m]).sum();
-                    let b: f64 = (0..m_terms)
-                        .map(|m| self.amplitudes[(m_terms + m, i)] * s[m])
-                        .sum();
-                    peak = peak.max(a.abs()).max(b.abs());
-                    contact_peak = contact_peak.max(b.abs());
-                }
+                let a = messenger.column(i).amax();
+                let b = contact.column(i).amax();
+                let peak = a.max(b);
                 ModeInfo {
                     index: i + 1,
                     frequency_hz: self.omega[i] / (2.0 * std::f64::consts::PI),
                     modal_mass: 1.0 / (peak * peak),
-                    contact_wire_share: contact_peak / peak,
+                    contact_wire_share: b / peak,
                 }
             })
             .collect()
