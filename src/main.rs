@@ -157,7 +157,10 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         if a.json {
             println!("{}", serde_json::to_string_pretty(&c)?);
         } else {
-            println!("{:<28}{:>14}{:>14}{:>14}", "pantograph", "ΔF base (N)", "2M (N)", "dt/2 (N)");
+            println!(
+                "{:<28}{:>14}{:>14}{:>14}",
+                "pantograph", "ΔF base (N)", "2M (N)", "dt/2 (N)"
+            );
             for i in 0..c.delta_f.len() {
                 println!(
                     "{:<28}{:>14.2}{:>14.2}{:>14.2}",
@@ -180,7 +183,10 @@ fn simulate(a: SimulateArgs) -> Result<()> {
     let sys = pancat_sim::System::from_spec(&spec).with_context(ctx)?;
     for t in &a.shapes_at {
         if !(t.is_finite() && (0.0..=sys.duration).contains(t)) {
-            anyhow::bail!("--shapes-at: {t} s lies outside the run (0 to {} s)", sys.duration);
+            anyhow::bail!(
+                "--shapes-at: {t} s lies outside the run (0 to {} s)",
+                sys.duration
+            );
         }
     }
     let opts = RunOptions {
@@ -222,10 +228,19 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         }
     );
     for m in &report.pantographs {
-        println!("\n{} (window {:.3}–{:.3} s)", m.pantograph, m.window.0, m.window.1);
+        println!(
+            "\n{} (window {:.3}–{:.3} s)",
+            m.pantograph, m.window.0, m.window.1
+        );
         println!("  contact force variation ΔF   {:10.2} N", m.delta_f);
-        println!("  min / max contact force      {:10.2} / {:.2} N", m.min_force, m.max_force);
-        println!("  mean / std contact force     {:10.2} / {:.2} N", m.mean_force, m.std_force);
+        println!(
+            "  min / max contact force      {:10.2} / {:.2} N",
+            m.min_force, m.max_force
+        );
+        println!(
+            "  mean / std contact force     {:10.2} / {:.2} N",
+            m.mean_force, m.std_force
+        );
         println!(
             "  largest wire uplift          {:10.4} m at t = {:.3} s, x = {:.2} m",
             m.peak_uplift.displacement, m.peak_uplift.time, m.peak_uplift.position
@@ -293,7 +308,10 @@ fn modes(a: ModesArgs) -> Result<()> {
         cat.wave_speed(),
         3.6 * cat.wave_speed()
     );
-    println!("{:>5}{:>14}{:>18}{:>16}", "mode", "freq (Hz)", "modal mass (kg)", "contact share");
+    println!(
+        "{:>5}{:>14}{:>18}{:>16}",
+        "mode", "freq (Hz)", "modal mass (kg)", "contact share"
+    );
     for m in info {
         println!(
             "{:>5}{:>14.4}{:>18.3}{:>16.3}",
