@@ -7,7 +7,7 @@
 //! (A − BK)ᵀ P + P (A − BK) + Q − N K − KᵀNᵀ + KᵀRK = 0.
 //! ```
 //!
-//! Averaged over initial states with covariance X₀ (E[x₀x₀ᵀ] = X₀) it is
+//! Averaged over initial states with covariance X₀ (E\[x₀x₀ᵀ\] = X₀) it is
 //! J = tr(P X₀) (Levine–Athans). An unstable gain has infinite cost: that is
 //! an outcome ([`GainCost::stable`] false, cost +∞), not an error.
 

@@ -1,9 +1,9 @@
 //! # pancat-lqr — Riccati and Lyapunov solvers and LQR gains for active pantographs
 //!
 //! * [`problem`]: a checked LQR problem (A, B, Q, R, N);
-//! * [`care`]: the stabilising solution of the continuous-time algebraic
+//! * [`care()`]: the stabilising solution of the continuous-time algebraic
 //!   Riccati equation (sign function + Newton–Kleinman);
-//! * [`lyapunov`]: Bartels–Stewart Lyapunov solver;
+//! * [`lyapunov()`]: Bartels–Stewart Lyapunov solver;
 //! * [`cost`]: the LQR cost of a given gain;
 //! * [`structured`]: reduced/structured output feedback (Levine–Athans cost
 //!   averaged over an initial-state covariance);
