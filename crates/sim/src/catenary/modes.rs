@@ -60,15 +60,8 @@ impl ShapeTable {
     /// `z` (length N). `x` must lie in [0, L].
     #[inline]
     pub fn eval_dot(&self, x: f64, z: &[f64], out: &mut [f64]) -> f64 {
-        let n = self.modes;
-        let (j, [h00, h10, h01, h11]) = self.weights(x);
-        let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
-        let (p0, d0, p1, d1) = (&row[..n], &row[n..2 * n], &row[2 * n..3 * n], &row[3 * n..]);
-        let out = &mut out[..n];
-        for i in 0..n {
-            out[i] = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
-        }
-        dot(out, z)
+        self.eval(x, out);
+        dot(&out[..self.modes], z)
     }
 
     /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
