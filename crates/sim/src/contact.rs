@@ -21,13 +21,13 @@
 //! linear interpolation of the compression (see [`crate::metrics`]).
 
 /// Compression force of the shoe spring (negative when it would be in tension), N.
-#[inline]
+#[inline(always)]
 pub fn compression(uplift_force: f64, shoe_stiffness: f64, y_head: f64, y_cat: f64) -> f64 {
     uplift_force + shoe_stiffness * (y_head - y_cat)
 }
 
 /// The contact force: the compression when positive, else 0 (loss of contact), N.
-#[inline]
+#[inline(always)]
 pub fn contact_force(compression: f64) -> f64 {
     compression.max(0.0)
 }

@@ -62,6 +62,7 @@ impl Rk4 {
     /// pantograph's (wire displacement, compression) at `t`, which the driver
     /// records as the sample at `t` without evaluating it again. Must be
     /// followed by [`Rk4::complete`] with the same arguments.
+    #[inline(always)]
     pub fn begin(
         &mut self,
         sys: &System,
@@ -81,6 +82,7 @@ impl Rk4 {
     }
 
     /// The other three stages and the update of `y` to `t + dt`.
+    #[inline(always)]
     pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
         let h2 = 0.5 * dt;
         let c = &mut self.contacts;
@@ -103,6 +105,7 @@ impl Rk4 {
         self.update_stops(sys, t + dt, y, stops);
     }
 
+    #[inline(always)]
     fn update_stops(&mut self, sys: &System, t: f64, y: &mut [f64], stops: &mut [Stop]) {
         let n = sys.n_modes();
         for (p, pant) in sys.pantographs.iter().enumerate() {
@@ -120,7 +123,7 @@ impl Rk4 {
 }
 
 /// out = y + a·k
-#[inline]
+#[inline(always)]
 fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
     let m = out.len();
     let (y, k) = (&y[..m], &k[..m]);

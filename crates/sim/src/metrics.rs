@@ -126,7 +126,7 @@ impl ContactMonitor {
     /// Takes the sample at time `t` (s): position `x` (m), wire displacement
     /// `y_cat` (m), shoe compression force `compression` (N, negative when
     /// separated) and actuator force (N).
-    #[inline]
+    #[inline(always)]
     pub fn observe(&mut self, t: f64, x: f64, y_cat: f64, compression: f64, actuator: f64) {
         let eps = 1e-9;
         if t < self.from - eps || t > self.to + eps {

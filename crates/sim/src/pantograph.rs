@@ -144,7 +144,7 @@ impl Pantograph {
     }
 
     /// The actuator force F_act for a state [y_h, ẏ_h, y_f, ẏ_f, ...], N (0 when passive).
-    #[inline]
+    #[inline(always)]
     pub fn actuator_force(&self, s: &[f64]) -> f64 {
         match &self.gains {
             Some(c) => -(c[0] * s[0] + c[1] * s[1] + c[2] * s[2] + c[3] * s[3]),
@@ -155,7 +155,7 @@ impl Pantograph {
     /// Forces on head and frame other than the contact force, for a state
     /// [y_h, ẏ_h, y_f, ẏ_f, y_s]: (head-frame internal force on the head,
     /// external force on the frame excluding the internal one), N.
-    #[inline]
+    #[inline(always)]
     fn forces(&self, s: &[f64]) -> (f64, f64) {
         let (yh, vh, yf, vf, ys) = (s[0], s[1], s[2], s[3], s[4]);
         let vrel = vh - vf;
@@ -175,7 +175,7 @@ impl Pantograph {
     /// Time derivative of the pantograph state for a given contact force
     /// `contact_force` (N). `engaged` is the stop in contact, if any: then head
     /// and frame move as one body. Writes 5 values into `out`.
-    #[inline]
+    #[inline(always)]
     pub fn derivatives(&self, s: &[f64], contact_force: f64, engaged: Stop, out: &mut [f64]) {
         let (internal, frame) = self.forces(s);
         let head_external = self.uplift_force - contact_force;

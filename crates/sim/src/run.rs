@@ -77,7 +77,7 @@ pub struct RunReport {
 
 /// Whether every value is finite; branch-free partial sums (a NaN or an
 /// infinity anywhere makes a sum non-finite).
-#[inline]
+#[inline(always)]
 fn all_finite(y: &[f64]) -> bool {
     let mut acc = [0.0f64; 4];
     let mut chunks = y.chunks_exact(4);
@@ -123,7 +123,27 @@ fn non_finite_name(sys: &System, i: usize) -> String {
 }
 
 /// Runs `sys` with the recording options `opts`.
+///
+/// On x86-64 processors with AVX2 the same code runs compiled for AVX2
+/// (wider vectors; no fused multiply–add, so the results are bit for bit
+/// those of the portable build).
 pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        return unsafe { simulate_avx2(sys, opts) };
+    }
+    simulate_impl(sys, opts)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn simulate_avx2(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+    simulate_impl(sys, opts)
+}
+
+#[inline(always)]
+fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
     let dt = sys.time_step;
     let steps = sys.steps;
     let n_p = sys.pantographs.len();
@@ -298,4 +318,38 @@ pub fn convergence(spec: &SystemSpec) -> Result<ConvergenceReport, SimError> {
         delta_f_double_terms: run(&doubled)?,
         delta_f_half_step: run(&halved)?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of the loop (where the processor has it) gives the same
+    /// bits as the portable one: no fused multiply–add, no reordered sums.
+    #[test]
+    fn vectorised_and_portable_loops_agree_bit_for_bit() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../studies/systems/baseline.json"
+        );
+        let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+        spec.speed_kmh = 185.0; // with losses of contact
+        let sys = System::from_spec(&spec).unwrap();
+        let opts = RunOptions {
+            history_every: Some(1),
+            ..Default::default()
+        };
+        let fast = simulate(&sys, &opts).unwrap();
+        let portable = simulate_impl(&sys, &opts).unwrap();
+        let bits = |r: &RunReport| -> Vec<u64> {
+            let h = r.history.as_ref().unwrap();
+            h.samples
+                .iter()
+                .flat_map(|s| [s.y_cat, s.y_head, s.y_frame, s.f_contact])
+                .map(f64::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&fast), bits(&portable));
+        assert_eq!(fast.pantographs, portable.pantographs);
+    }
 }

@@ -338,13 +338,13 @@ impl System {
     }
 
     /// Position of pantograph `p` at time `t`, m.
-    #[inline]
+    #[inline(always)]
     pub fn position(&self, p: usize, t: f64) -> f64 {
         self.pantographs[p].start_position + self.speed * t
     }
 
     /// Whether a position lies under the catenary.
-    #[inline]
+    #[inline(always)]
     pub fn under_catenary(&self, x: f64) -> bool {
         x >= 0.0 && x <= self.modes.catenary.length
     }
@@ -382,6 +382,7 @@ impl System {
     /// each pantograph's (wire displacement, compression) is written into
     /// `contacts` (`None` while it is not under the catenary). Allocation-free;
     /// O(N) per pantograph.
+    #[inline(always)]
     pub fn derivatives(
         &self,
         y: &[f64],
@@ -452,6 +453,7 @@ impl ContactShapes {
     }
 
     /// Looks the shapes up at every pantograph's position at time `t`.
+    #[inline(always)]
     pub fn fill(&mut self, sys: &System, t: f64) {
         let n = self.n;
         for (p, under) in self.under.iter_mut().enumerate() {
@@ -464,7 +466,7 @@ impl ContactShapes {
     }
 
     /// The shapes at pantograph `p`, if it is under the catenary.
-    #[inline]
+    #[inline(always)]
     pub fn of(&self, p: usize) -> Option<&[f64]> {
         if self.under[p] {
             Some(&self.phi[p * self.n..(p + 1) * self.n])

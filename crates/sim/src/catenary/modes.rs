@@ -36,7 +36,7 @@ pub struct ShapeTable {
 
 impl ShapeTable {
     /// The cell of `x` and its four Hermite weights.
-    #[inline]
+    #[inline(always)]
     fn weights(&self, x: f64) -> (usize, [f64; 4]) {
         // x ≥ 0, so truncation is floor (and avoids a libm call).
         let u = (x * self.inv_step).max(0.0);
@@ -65,7 +65,7 @@ impl ShapeTable {
     }
 
     /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64, out: &mut [f64]) {
         let n = self.modes;
         let (j, [h00, h10, h01, h11]) = self.weights(x);
@@ -108,7 +108,7 @@ const EIGEN_MAX_ITERATIONS: usize = 100_000;
 
 /// Σ a_i b_i with four partial sums (breaks the dependency chain of the
 /// additions; the order is fixed, so results are reproducible).
-#[inline]
+#[inline(always)]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
