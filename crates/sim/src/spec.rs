@@ -169,10 +169,26 @@ pub struct CatenarySpec {
     /// Modal damping ratio ξ of every mode (mass-proportional damping). Default 0.02 (Table 3.2).
     #[serde(default = "default_damping_ratio")]
     pub damping_ratio: f64,
-    /// Largest static sag of the contact wire under its gravity load, m.
-    /// Default 0 (no sag).
+    /// Static sag of the contact wire under its gravity load, m, at the point
+    /// named by `sag_reference`. Default 0 (no sag).
     #[serde(default)]
     pub sag: f64,
+    /// Where `sag` is measured. Default `midspan`.
+    #[serde(default)]
+    pub sag_reference: SagReference,
+}
+
+/// Where a catenary's sag is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SagReference {
+    /// At the middle of the span that holds the catenary's midpoint (x = L/2
+    /// for an odd number of equal spans): the thesis's A.68, "G's value is
+    /// determined such that the sag at midspan corresponds to a desired value".
+    #[default]
+    Midspan,
+    /// Wherever the contact wire hangs lowest.
+    Maximum,
 }
 
 fn default_damping_ratio() -> f64 {

@@ -124,6 +124,16 @@ fn undamped_free_vibration_keeps_its_energy() {
 fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     let mut spec: SystemSpec = common::system("baseline");
     spec.catenary.sag = 0.08;
+    // The thesis's definition (A.68): the sag at midspan, here x = L/2.
+    let sys = System::from_spec(&spec).unwrap();
+    let z = &sys.modes.sag_displacement;
+    assert_relative_eq!(
+        -sys.modes.contact_wire_displacement(z, 98.3),
+        0.08,
+        max_relative = 1e-9
+    );
+    // Or the lowest point of the wire.
+    spec.catenary.sag_reference = pancat_sim::spec::SagReference::Maximum;
     let sys = System::from_spec(&spec).unwrap();
     let z = &sys.modes.sag_displacement;
     let deepest = (0..=2000)

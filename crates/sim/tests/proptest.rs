@@ -115,6 +115,7 @@ fn catenary() -> impl Strategy<Value = CatenarySpec> {
                     modes,
                     damping_ratio,
                     sag,
+                    sag_reference: Default::default(),
                 }
             },
         )

@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{at_most, invalid, non_negative, positive, SimError};
-use crate::spec::{CatenarySpec, DropperPlacement, ModeSelection, PointSpringSpec, WireSpec};
+use crate::spec::{
+    CatenarySpec, DropperPlacement, ModeSelection, PointSpringSpec, SagReference, WireSpec,
+};
 
 /// A wire's properties (tension N, density kg/m, bending stiffness N·m²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -44,8 +46,10 @@ pub struct Catenary {
     pub modes: ModeSelection,
     /// Modal damping ratio.
     pub damping_ratio: f64,
-    /// Largest static contact-wire sag, m.
+    /// Static contact-wire sag, m, at `sag_reference`.
     pub sag: f64,
+    /// Where the sag is measured.
+    pub sag_reference: SagReference,
 }
 
 /// Largest number of sine terms accepted (the eigenproblem is 2M × 2M, dense).
@@ -217,6 +221,7 @@ impl Catenary {
             modes: spec.modes,
             damping_ratio: spec.damping_ratio,
             sag: spec.sag,
+            sag_reference: spec.sag_reference,
         })
     }
 
@@ -225,6 +230,25 @@ impl Catenary {
         ((self.messenger.tension + self.contact_wire.tension)
             / (self.messenger.density + self.contact_wire.density))
             .sqrt()
+    }
+
+    /// The position where the sag is measured for [`SagReference::Midspan`]:
+    /// the middle of the span (between towers or fixed ends) that holds the
+    /// catenary's midpoint; where a tower stands at the midpoint, the span
+    /// that starts there. m.
+    pub fn midspan(&self) -> f64 {
+        let half = 0.5 * self.length;
+        let mut start = 0.0;
+        let mut end = self.length;
+        for t in &self.towers {
+            if t.position <= half + 1e-9 * self.length {
+                start = t.position;
+            } else {
+                end = t.position;
+                break;
+            }
+        }
+        0.5 * (start + end)
     }
 
     /// The largest distance between consecutive supports of the contact wire

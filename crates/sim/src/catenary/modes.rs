@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::geometry::Catenary;
 use crate::error::{invalid, SimError};
-use crate::spec::ModeSelection;
+use crate::spec::{ModeSelection, SagReference};
 
 /// The contact-wire shapes φ_i(x) of the kept modes on a uniform grid, with
 /// their slopes, for cubic Hermite interpolation.
@@ -264,11 +264,11 @@ impl Modes {
             table,
             stiffness,
         };
-        modes.set_sag(cat.sag);
+        modes.set_sag(cat.sag)?;
         Ok(modes)
     }
 
-    fn set_sag(&mut self, sag: f64) {
+    fn set_sag(&mut self, sag: f64) -> Result<(), SimError> {
         use std::f64::consts::PI;
         let m_terms = self.catenary.sine_terms;
         let l = self.catenary.length;
@@ -292,19 +292,36 @@ impl Modes {
             })
             .collect();
         let mut phi = vec![0.0; self.n_modes()];
-        let mut deepest = 0.0f64;
-        for j in 0..=self.table.cells {
-            self.table.eval(j as f64 * self.table.step, &mut phi);
-            let y: f64 = phi.iter().zip(&unit).map(|(p, z)| p * z).sum();
-            deepest = deepest.max(-y);
-        }
-        let scale = if sag > 0.0 && deepest > 0.0 {
-            sag / deepest
-        } else {
+        let depth = match self.catenary.sag_reference {
+            SagReference::Midspan => {
+                -self.contact_wire_displacement(&unit, self.catenary.midspan())
+            }
+            SagReference::Maximum => {
+                let mut deepest = 0.0f64;
+                for j in 0..=self.table.cells {
+                    self.table.eval(j as f64 * self.table.step, &mut phi);
+                    let y: f64 = phi.iter().zip(&unit).map(|(p, z)| p * z).sum();
+                    deepest = deepest.max(-y);
+                }
+                deepest
+            }
+        };
+        let scale = if sag == 0.0 {
             0.0
+        } else if depth > 0.0 {
+            sag / depth
+        } else {
+            return Err(invalid(
+                "catenary.sag",
+                format!(
+                    "the contact wire does not sag under gravity at x = {:.3} m (a support?), so no load gives a sag of {sag} m there; use \"sag_reference\": \"maximum\"",
+                    self.catenary.midspan()
+                ),
+            ));
         };
         self.sag_load = scale;
         self.sag_displacement = unit.iter().map(|z| z * scale).collect();
+        Ok(())
     }
 
     /// Number of kept modes N.
