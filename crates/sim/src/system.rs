@@ -393,39 +393,55 @@ impl System {
     ) {
         let n = self.n_modes();
         let (z, zd) = (&y[..n], &y[n..2 * n]);
-        {
-            // Equal-length slices: no bounds checks, and the loop vectorises.
-            let (q, k, c) = (
-                &self.sag_force[..n],
-                &self.stiffness[..n],
-                &self.damping[..n],
-            );
-            let (dz, dzd) = out[..2 * n].split_at_mut(n);
-            dz.copy_from_slice(zd);
-            for i in 0..n {
-                dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i];
-            }
-        }
+        // Pantographs first: their contact forces enter the modal equations.
+        let (modal, pantographs) = out.split_at_mut(2 * n);
         for (p, pant) in self.pantographs.iter().enumerate() {
-            let off = 2 * n + PANTOGRAPH_STATES * p;
+            let d = &mut pantographs[PANTOGRAPH_STATES * p..PANTOGRAPH_STATES * (p + 1)];
             let Some(phi) = shapes.of(p) else {
                 contacts[p] = None;
-                out[off..off + PANTOGRAPH_STATES].fill(0.0);
+                d.fill(0.0);
                 continue;
             };
+            let off = 2 * n + PANTOGRAPH_STATES * p;
             let s = &y[off..off + PANTOGRAPH_STATES];
             let y_cat = crate::catenary::modes::dot(phi, z);
             let compression =
                 contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat);
             contacts[p] = Some((y_cat, compression));
-            let force = contact::contact_force(compression);
-            if force > 0.0 {
-                let (dzd, phi) = (&mut out[n..2 * n], &phi[..n]);
+            pant.derivatives(s, contact::contact_force(compression), stops[p], d);
+        }
+        // Each pantograph in contact pushes on the wire with F·φ_i(x).
+        let mut pushing = contacts.iter().enumerate().filter_map(|(p, c)| {
+            let force = contact::contact_force(c.map_or(0.0, |c| c.1));
+            (force > 0.0).then(|| (force, shapes.of(p).unwrap_or(&[])))
+        });
+        // Equal-length slices: no bounds checks, and the loops vectorise.
+        let (q, k, c) = (
+            &self.sag_force[..n],
+            &self.stiffness[..n],
+            &self.damping[..n],
+        );
+        let (dz, dzd) = modal.split_at_mut(n);
+        dz.copy_from_slice(zd);
+        match pushing.next() {
+            // The usual case, one pantograph in contact: one pass.
+            Some((force, phi)) => {
+                let phi = &phi[..n];
                 for i in 0..n {
-                    dzd[i] += force * phi[i];
+                    dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i] + force * phi[i];
                 }
             }
-            pant.derivatives(s, force, stops[p], &mut out[off..off + PANTOGRAPH_STATES]);
+            None => {
+                for i in 0..n {
+                    dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i];
+                }
+            }
+        }
+        for (force, phi) in pushing {
+            let phi = &phi[..n];
+            for i in 0..n {
+                dzd[i] += force * phi[i];
+            }
         }
     }
 }
