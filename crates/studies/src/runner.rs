@@ -173,6 +173,7 @@ impl Runner {
         resolved: &Resolved,
         out: &Path,
     ) -> Result<StudyRun, StudyError> {
+        check_memory(resolved)?;
         let io = |e: std::io::Error| StudyError::Io(format!("{}: {e}", out.display()));
         std::fs::create_dir_all(out).map_err(io)?;
         let keys: Vec<String> = resolved
@@ -296,4 +297,51 @@ fn remove_stale_figures(dir: &Path, drawn: &[PathBuf]) {
             let _ = std::fs::remove_file(&p);
         }
     }
+}
+
+/// The most memory a study's catenary modes may take, bytes (the machines
+/// this project runs on have 24 GiB).
+pub const MAX_STUDY_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
+
+/// Estimated memory of the modes a study computes (each distinct catenary's
+/// eigenproblem, factorisation and shape table), bytes. Each run's own
+/// history is bounded by the simulation crate.
+pub fn estimate_memory(resolved: &Resolved) -> f64 {
+    let mut seen = std::collections::HashSet::new();
+    let mut bytes = 0.0;
+    for p in &resolved.points {
+        let Some(cat) = p.system.get("catenary") else {
+            continue;
+        };
+        if !seen.insert(cat.to_string()) {
+            continue;
+        }
+        let m = cat
+            .get("sine_terms")
+            .and_then(|v| v.as_f64())
+            .unwrap_or(0.0)
+            .max(4.0);
+        let kept = match cat.get("modes").and_then(|v| v.as_str()) {
+            Some("lower_half") | None => m,
+            _ => 2.0 * m,
+        };
+        // Stiffness, eigenvectors, Cholesky factor and work copies (2M × 2M),
+        // and the shape table (32M + 1 rows of 2N values).
+        bytes += 8.0 * (4.0 * 4.0 * m * m + (32.0 * m + 1.0) * 2.0 * kept);
+    }
+    bytes
+}
+
+/// Refuses, before any work, a study whose modes would not fit in memory.
+fn check_memory(resolved: &Resolved) -> Result<(), StudyError> {
+    let bytes = estimate_memory(resolved);
+    if bytes > MAX_STUDY_BYTES {
+        let gib = |b: f64| b / (1u64 << 30) as f64;
+        return Err(StudyError::Invalid(format!(
+            "the study's catenary modes would take an estimated {:.1} GiB, more than the {:.0} GiB allowed: use fewer distinct catenaries or fewer sine terms",
+            gib(bytes),
+            gib(MAX_STUDY_BYTES)
+        )));
+    }
+    Ok(())
 }

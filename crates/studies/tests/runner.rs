@@ -186,3 +186,44 @@ fn every_study_file_parses_and_resolves() {
         assert!(!r.points.is_empty(), "{}", f.display());
     }
 }
+
+#[test]
+fn a_study_too_big_for_memory_is_refused_before_any_work() {
+    // 40 catenaries of M = 500 with all 1,000 modes kept: ~11 GiB of modes.
+    let lengths: Vec<f64> = (0..40).map(|i| 190.0 + i as f64).collect();
+    let study = Study::from_json(
+        &serde_json::json!({
+            "title": "too big",
+            "source": "none",
+            "base": "systems/baseline.json",
+            "overrides": { "catenary.sine_terms": 500, "catenary.modes": "all" },
+            "axes": [ { "name": "L", "path": "catenary.length", "values": lengths } ],
+            "analysis": { "kind": "time" },
+            "columns": [ { "label": "ΔF (N)", "output": "delta_f" } ]
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let resolved = resolve(&study, &studies_dir()).unwrap();
+    let estimate = pancat_studies::runner::estimate_memory(&resolved);
+    assert!(
+        estimate > pancat_studies::runner::MAX_STUDY_BYTES,
+        "{estimate}"
+    );
+    let out = temp("too-big");
+    let started = std::time::Instant::now();
+    let err = Runner::new(options(true, None, None))
+        .unwrap()
+        .run_resolved("too-big", &study, &resolved, &out)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("GiB") && err.contains("more than the 8 GiB allowed"),
+        "{err}"
+    );
+    // Refused up front: no M = 500 eigenproblem was solved.
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+    // And the baseline studies pass the check.
+    let ok = resolve(&grid_study(&[130.0], &[30.0]), &studies_dir()).unwrap();
+    assert!(pancat_studies::runner::estimate_memory(&ok) < 1e7);
+}
