@@ -122,13 +122,7 @@ pub fn care_unobservable_removed(p: &LqrProblem) -> Result<DeflatedSolution, Lqr
         partial_solution(p, x, rinv_nt, 0, 0)?
     } else {
         let vo = DMatrix::from_columns(&cols);
-        let reduced = LqrProblem::new(
-            vo.transpose() * &p.a_tilde * &vo,
-            vo.transpose() * &p.b,
-            vo.transpose() * &p.q_tilde * &vo,
-            p.r.clone(),
-            None,
-        )?;
+        let reduced = project(p, &vo)?;
         let s = care(&reduced)?;
         let x = &vo * &s.x * vo.transpose();
         let k = &s.k * vo.transpose() + rinv_nt;
@@ -194,15 +188,21 @@ pub fn gain_cost_unobservable_removed(
         return Ok((full, 0));
     }
     let vo = DMatrix::from_columns(&cols);
-    let reduced = LqrProblem::new(
-        vo.transpose() * &p.a_tilde * &vo,
-        vo.transpose() * &p.b,
-        vo.transpose() * &p.q_tilde * &vo,
-        p.r.clone(),
-        None,
-    )?;
+    let reduced = project(p, &vo)?;
     let mut c = crate::cost::gain_cost(&reduced, &(&kt * &vo), &(vo.transpose() * x0 * &vo))?;
     c.p = c.p.map(|po| &vo * po * vo.transpose());
     c.closed_loop_poles = full.closed_loop_poles;
     Ok((c, r))
+}
+
+/// The problem restricted to the subspace spanned by the orthonormal columns
+/// of `vo` (cross term already folded into `a_tilde`, `q_tilde`).
+fn project(p: &LqrProblem, vo: &DMatrix<f64>) -> Result<LqrProblem, LqrError> {
+    LqrProblem::new(
+        vo.transpose() * &p.a_tilde * vo,
+        vo.transpose() * &p.b,
+        vo.transpose() * &p.q_tilde * vo,
+        p.r.clone(),
+        None,
+    )
 }
