@@ -179,7 +179,13 @@ impl Input {
                 v
             }
         };
-        let path = scratch().join(format!("{name}.json"));
+        // One file per case *and* writer: several tests write the same case
+        // at once (`messages_are_single_lines` rewrites every case).
+        let writer: String = format!("{}-{:?}", std::process::id(), std::thread::current().id())
+            .chars()
+            .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+            .collect();
+        let path = scratch().join(format!("{name}-{writer}.json"));
         std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
         path
     }
