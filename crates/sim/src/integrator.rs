@@ -1,28 +1,86 @@
-//! Classical fixed-step RK4.
+//! Classical fixed-step RK4, arranged around the structure of the model.
 //!
 //! [`Rk4`] holds only scratch space, sized once for a [`System`]; it steps a
-//! plain state vector in place and never allocates. One step costs four
-//! right-hand-side evaluations, each O(N) per pantograph (see
-//! [`System::derivatives`]), plus O(state) vector updates: linear in the
-//! number of modes.
+//! plain state vector (layout in [`crate::system`]) in place and never
+//! allocates.
+//!
+//! # How a step is organised
+//! The catenary's modal equations are linear and uncoupled, apart from the
+//! contact forces F_p φ_i(x_p) that the pantographs apply. So what a stage
+//! needs from the N modes is one number per pantograph, the wire
+//! displacement Σ φ_i z_i at its contact point, and all of a stage's modal
+//! work fits in **one pass** over the modes (four at a time, in
+//! [`Block`]s): it evaluates the stage's modal accelerations with the
+//! stage's contact forces, adds them into the RK4 sums, forms the next
+//! stage's modal state and accumulates the next stage's wire displacements.
+//! Between passes the pantographs are evaluated (a few dozen flops each).
+//! A step is five passes over the modes (one dot product to start, then one
+//! per stage) and two shape-table look-ups: O(N) per pantograph, with a
+//! small fixed cost.
+//!
+//! The arithmetic is that of textbook RK4 on [`System::derivatives`],
+//! operation for operation (`y + a·k` for the stages,
+//! `y + h/6·((k1 + 2(k2 + k3)) + k4)` for the update): the test
+//! `fused_steps_match_textbook_rk4` checks that the states agree bit for bit.
 //!
 //! Discrete events are handled at step boundaries: the head–frame stops
 //! engage and release there ([`crate::pantograph::Pantograph::update_stops`]);
 //! the contact law is continuous and is evaluated inside every stage (see
 //! [`crate::contact`] for why that is accurate enough).
 
+// Lane loops index several arrays in step; indices say that most plainly.
+#![allow(clippy::needless_range_loop)]
+
+use crate::catenary::modes::{blocks_for, dot_blocks, Block, LANES};
+use crate::contact;
 use crate::pantograph::{Stop, PANTOGRAPH_STATES};
 use crate::system::{ContactShapes, System};
+
+/// One pantograph's states or their derivatives.
+type Pant = [f64; PANTOGRAPH_STATES];
+
+/// Per block of modes: the stage's modal displacements and velocities, the
+/// RK4 sum (k1, then k1 + 2(k2 + k3)) and k2, for z and ż.
+#[derive(Debug, Clone, Copy, Default)]
+struct ModalScratch {
+    z: Block,
+    zd: Block,
+    sum_z: Block,
+    sum_zd: Block,
+    k2_z: Block,
+    k2_zd: Block,
+}
+
+/// The same for one pantograph.
+#[derive(Debug, Clone, Copy, Default)]
+struct PantScratch {
+    stage: Pant,
+    deriv: Pant,
+    sum: Pant,
+    k2: Pant,
+}
+
+/// Which RK4 stage a pass evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    First,
+    Second,
+    Third,
+    Last,
+}
 
 /// Scratch space for RK4 on one system. The shapes it caches belong to the
 /// system it was made for: use one `Rk4` per system.
 #[derive(Debug, Clone)]
 pub struct Rk4 {
-    k1: Vec<f64>,
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
-    stage: Vec<f64>,
+    modal: Vec<ModalScratch>,
+    pants: Vec<PantScratch>,
+    /// Contact force of each pantograph at the current stage, N.
+    force: Vec<f64>,
+    /// Wire displacement at each pantograph at the current stage, m.
+    wire: Vec<f64>,
+    /// Lane-wise partial sums of the next stage's wire displacements.
+    acc: Vec<Block>,
     phi: Vec<f64>,
     contacts: Vec<Option<(f64, f64)>>,
     start: ContactShapes,
@@ -35,15 +93,15 @@ pub struct Rk4 {
 impl Rk4 {
     /// Allocates scratch for `system`.
     pub fn new(system: &System) -> Self {
-        let n = system.state_len();
+        let p = system.pantographs.len();
         Rk4 {
-            k1: vec![0.0; n],
-            k2: vec![0.0; n],
-            k3: vec![0.0; n],
-            k4: vec![0.0; n],
-            stage: vec![0.0; n],
+            modal: vec![ModalScratch::default(); blocks_for(system.n_modes())],
+            pants: vec![PantScratch::default(); p],
+            force: vec![0.0; p],
+            wire: vec![0.0; p],
+            acc: vec![[0.0; LANES]; p],
             phi: vec![0.0; system.n_modes()],
-            contacts: vec![None; system.pantographs.len()],
+            contacts: vec![None; p],
             start: ContactShapes::new(system),
             middle: ContactShapes::new(system),
             end: ContactShapes::new(system),
@@ -58,10 +116,11 @@ impl Rk4 {
         self.complete(sys, t, dt, y, stops);
     }
 
-    /// First stage of a step from (`t`, `y`): evaluates k1 and returns each
-    /// pantograph's (wire displacement, compression) at `t`, which the driver
-    /// records as the sample at `t` without evaluating it again. Must be
-    /// followed by [`Rk4::complete`] with the same arguments.
+    /// First stage of a step from (`t`, `y`): evaluates the contacts and
+    /// the pantographs' derivatives, and returns each pantograph's (wire
+    /// displacement, compression) at `t`, which the driver records as the
+    /// sample at `t` without evaluating it again. Must be followed by
+    /// [`Rk4::complete`] with the same arguments.
     #[inline(always)]
     pub fn begin(
         &mut self,
@@ -77,37 +136,107 @@ impl Rk4 {
         if !cached {
             self.start.fill(sys, t);
         }
-        sys.derivatives(y, stops, &self.start, &mut self.k1, &mut self.contacts);
+        let nb = self.modal.len();
+        let z = &y[..nb * LANES].as_chunks::<LANES>().0;
+        for (p, wire) in self.wire.iter_mut().enumerate() {
+            *wire = dot_blocks(self.start.blocks_of(p), z);
+        }
+        let off = sys.pantograph_offset(0);
+        let states = y[off..].as_chunks::<PANTOGRAPH_STATES>().0;
+        for (p, scratch) in self.pants.iter_mut().enumerate() {
+            scratch.stage = states[p];
+        }
+        pantograph_stage(
+            sys,
+            stops,
+            &self.start,
+            &self.wire,
+            &mut self.pants,
+            &mut self.force,
+            &mut self.contacts,
+        );
         &self.contacts
     }
 
-    /// The other three stages and the update of `y` to `t + dt`.
+    /// The rest of the step: the stage-1 modal pass, the other three
+    /// stages and the update of `y` to `t + dt`.
     #[inline(always)]
     pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
         let h2 = 0.5 * dt;
-        let c = &mut self.contacts;
+        let h6 = dt / 6.0;
         self.middle.fill(sys, t + h2);
         self.end.fill(sys, t + dt);
-        axpy(&mut self.stage, y, h2, &self.k1);
-        sys.derivatives(&self.stage, stops, &self.middle, &mut self.k2, c);
-        axpy(&mut self.stage, y, h2, &self.k2);
-        sys.derivatives(&self.stage, stops, &self.middle, &mut self.k3, c);
-        axpy(&mut self.stage, y, dt, &self.k3);
-        sys.derivatives(&self.stage, stops, &self.end, &mut self.k4, c);
-        let h6 = dt / 6.0;
-        let m = y.len();
-        let (k1, k2, k3, k4) = (&self.k1[..m], &self.k2[..m], &self.k3[..m], &self.k4[..m]);
-        for i in 0..m {
-            y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        let nb = self.modal.len();
+        let (modal, pant_states) = y.split_at_mut(sys.pantograph_offset(0));
+        let (z, zd) = modal.split_at_mut(nb * LANES);
+        let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
+        let pant_states = pant_states.as_chunks_mut::<PANTOGRAPH_STATES>().0;
+        // Written out stage by stage so that each pass is compiled for its stage.
+        self.stage(Pass::First, h2, sys, stops, z, zd, pant_states);
+        self.stage(Pass::Second, h2, sys, stops, z, zd, pant_states);
+        self.stage(Pass::Third, dt, sys, stops, z, zd, pant_states);
+        self.stage(Pass::Last, h6, sys, stops, z, zd, pant_states);
         std::mem::swap(&mut self.start, &mut self.end);
         self.start_time = Some(t + dt);
         self.update_stops(sys, t + dt, y, stops);
     }
 
+    /// One stage's passes over the modes and the pantographs.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn stage(
+        &mut self,
+        pass: Pass,
+        a: f64,
+        sys: &System,
+        stops: &[Stop],
+        z: &mut [Block],
+        zd: &mut [Block],
+        pant_states: &mut [Pant],
+    ) {
+        let (shapes, next) = match pass {
+            Pass::First => (&self.start, &self.middle),
+            Pass::Second => (&self.middle, &self.middle),
+            Pass::Third => (&self.middle, &self.end),
+            Pass::Last => (&self.end, &self.end),
+        };
+        let args = ModalPass {
+            pass,
+            a,
+            sys,
+            z,
+            zd,
+            scratch: &mut self.modal,
+            force: &self.force,
+            shapes,
+            next,
+            acc: &mut self.acc,
+        };
+        // A constant count lets the compiler unroll the loops over pantographs.
+        match self.force.len() {
+            1 => modal_pass(args, 1),
+            2 => modal_pass(args, 2),
+            n => modal_pass(args, n),
+        }
+        pantograph_rk(pass, a, pant_states, &mut self.pants);
+        if pass != Pass::Last {
+            for (acc, wire) in self.acc.iter().zip(self.wire.iter_mut()) {
+                *wire = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+            }
+            pantograph_stage(
+                sys,
+                stops,
+                next,
+                &self.wire,
+                &mut self.pants,
+                &mut self.force,
+                &mut self.contacts,
+            );
+        }
+    }
+
     #[inline(always)]
     fn update_stops(&mut self, sys: &System, t: f64, y: &mut [f64], stops: &mut [Stop]) {
-        let n = sys.n_modes();
         for (p, pant) in sys.pantographs.iter().enumerate() {
             if pant.stops.is_none() {
                 continue;
@@ -115,19 +244,164 @@ impl Rk4 {
             let Some((_, compression)) = sys.contact(p, t, y, &mut self.phi) else {
                 continue;
             };
-            let off = 2 * n + PANTOGRAPH_STATES * p;
-            let force = crate::contact::contact_force(compression);
+            let off = sys.pantograph_offset(p);
+            let force = contact::contact_force(compression);
             stops[p] = pant.update_stops(&mut y[off..off + PANTOGRAPH_STATES], force, stops[p]);
         }
     }
 }
 
-/// out = y + a·k
+/// Evaluates every pantograph at its stage state (`scratch.stage`) with
+/// the wire displacements `wire`: contact force, (wire displacement,
+/// compression) and the derivatives (`scratch.deriv`; zero, i.e. frozen,
+/// while a pantograph is not under the catenary).
 #[inline(always)]
-fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    let m = out.len();
-    let (y, k) = (&y[..m], &k[..m]);
-    for i in 0..m {
-        out[i] = y[i] + a * k[i];
+fn pantograph_stage(
+    sys: &System,
+    stops: &[Stop],
+    shapes: &ContactShapes,
+    wire: &[f64],
+    scratch: &mut [PantScratch],
+    force: &mut [f64],
+    contacts: &mut [Option<(f64, f64)>],
+) {
+    for (p, pant) in sys.pantographs.iter().enumerate() {
+        let s = &mut scratch[p];
+        if !shapes.under(p) {
+            contacts[p] = None;
+            force[p] = 0.0;
+            s.deriv = [0.0; PANTOGRAPH_STATES];
+            continue;
+        }
+        let compression =
+            contact::compression(pant.uplift_force, pant.shoe_stiffness, s.stage[0], wire[p]);
+        contacts[p] = Some((wire[p], compression));
+        force[p] = contact::contact_force(compression);
+        pant.derivatives(&s.stage, force[p], stops[p], &mut s.deriv);
+    }
+}
+
+/// The pantographs' part of a pass: RK4 sums, and the next stage's states
+/// `y + a·k` (or, in the last pass, the update of `y` with `a` = h/6).
+#[inline(always)]
+fn pantograph_rk(pass: Pass, a: f64, y: &mut [Pant], scratch: &mut [PantScratch]) {
+    for (y, s) in y.iter_mut().zip(scratch.iter_mut()) {
+        let k = s.deriv;
+        match pass {
+            Pass::First => s.sum = k,
+            Pass::Second => s.k2 = k,
+            Pass::Third => {
+                for j in 0..PANTOGRAPH_STATES {
+                    s.sum[j] += 2.0 * (s.k2[j] + k[j]);
+                }
+            }
+            Pass::Last => {
+                for j in 0..PANTOGRAPH_STATES {
+                    y[j] += a * (s.sum[j] + k[j]);
+                }
+            }
+        }
+        if pass != Pass::Last {
+            for j in 0..PANTOGRAPH_STATES {
+                s.stage[j] = y[j] + a * k[j];
+            }
+        }
+    }
+}
+
+/// What one pass over the modes works on.
+struct ModalPass<'a> {
+    pass: Pass,
+    /// The next stage's step (h/2, h/2, h), or h/6 in the last pass.
+    a: f64,
+    sys: &'a System,
+    z: &'a mut [Block],
+    zd: &'a mut [Block],
+    scratch: &'a mut [ModalScratch],
+    /// Contact forces of this stage, N.
+    force: &'a [f64],
+    /// Shapes at this stage's and at the next stage's positions.
+    shapes: &'a ContactShapes,
+    next: &'a ContactShapes,
+    /// Out: lane sums of the next stage's wire displacements.
+    acc: &'a mut [Block],
+}
+
+/// One stage's pass over the modes, `n_p` pantographs (see the module docs).
+#[inline(always)]
+fn modal_pass(args: ModalPass, n_p: usize) {
+    let ModalPass {
+        pass,
+        a,
+        sys,
+        z,
+        zd,
+        scratch,
+        force,
+        shapes,
+        next,
+        acc,
+    } = args;
+    let nb = scratch.len();
+    let (q, k, c) = (
+        &sys.sag_force[..nb],
+        &sys.stiffness[..nb],
+        &sys.damping[..nb],
+    );
+    let (z, zd) = (&mut z[..nb], &mut zd[..nb]);
+    let (force, acc) = (&force[..n_p], &mut acc[..n_p]);
+    acc.fill([0.0; LANES]);
+    for b in 0..nb {
+        let m = &mut scratch[b];
+        let (zs, zds) = match pass {
+            Pass::First => (z[b], zd[b]),
+            _ => (m.z, m.zd),
+        };
+        // The stage's modal accelerations: q − ω²z − 2ζωż + Σ F_p φ_p.
+        let mut acc_b = [0.0; LANES];
+        for l in 0..LANES {
+            acc_b[l] = q[b][l] - k[b][l] * zs[l] - c[b][l] * zds[l];
+        }
+        for (p, f) in force.iter().enumerate() {
+            let phi = &shapes.blocks_of(p)[b];
+            for l in 0..LANES {
+                acc_b[l] += f * phi[l];
+            }
+        }
+        // k for z is the stage velocity, k for ż the acceleration.
+        match pass {
+            Pass::First => {
+                m.sum_z = zds;
+                m.sum_zd = acc_b;
+            }
+            Pass::Second => {
+                m.k2_z = zds;
+                m.k2_zd = acc_b;
+            }
+            Pass::Third => {
+                for l in 0..LANES {
+                    m.sum_z[l] += 2.0 * (m.k2_z[l] + zds[l]);
+                    m.sum_zd[l] += 2.0 * (m.k2_zd[l] + acc_b[l]);
+                }
+            }
+            Pass::Last => {
+                for l in 0..LANES {
+                    z[b][l] += a * (m.sum_z[l] + zds[l]);
+                    zd[b][l] += a * (m.sum_zd[l] + acc_b[l]);
+                }
+            }
+        }
+        if pass != Pass::Last {
+            for l in 0..LANES {
+                m.z[l] = z[b][l] + a * zds[l];
+                m.zd[l] = zd[b][l] + a * acc_b[l];
+            }
+            for (p, acc) in acc.iter_mut().enumerate() {
+                let phi = &next.blocks_of(p)[b];
+                for l in 0..LANES {
+                    acc[l] += phi[l] * m.z[l];
+                }
+            }
+        }
     }
 }

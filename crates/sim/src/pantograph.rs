@@ -162,13 +162,17 @@ impl Pantograph {
         let internal = -self.head_damping * vrel
             - self.head_stiffness * (yh - yf)
             - self.head_one_way_damping * vrel.min(0.0);
-        let mut frame = self.actuator_force(s)
+        // Absent parts enter as zeros, never through a branch: the compiler
+        // would evaluate both arms, and the unused payload of a `None` is
+        // uninitialised memory, often a subnormal number (an old pointer),
+        // whose multiplication costs the processor a hundred cycles.
+        let [c1, c2, c3, c4] = self.gains.unwrap_or([0.0; 4]);
+        let (k, _) = self.series.unwrap_or((0.0, 1.0));
+        let frame = -(c1 * yh + c2 * vh + c3 * yf + c4 * vf)
             - self.frame_damping * vf
             - self.frame_one_way_damping * vf.min(0.0)
-            - self.frame_stiffness * yf;
-        if let Some((k, _)) = self.series {
-            frame -= k * (yf - ys);
-        }
+            - self.frame_stiffness * yf
+            - k * (yf - ys);
         (internal, frame)
     }
 
@@ -192,10 +196,8 @@ impl Pantograph {
                 out[3] = a;
             }
         }
-        out[4] = match self.series {
-            Some((k, b)) => k * (s[2] - s[4]) / b,
-            None => 0.0,
-        };
+        let (k, b) = self.series.unwrap_or((0.0, 1.0));
+        out[4] = k * (s[2] - s[4]) / b;
     }
 
     /// Applies the stop logic at a step boundary (Appendix B): when the

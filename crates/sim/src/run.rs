@@ -101,7 +101,7 @@ fn window(sys: &System, p: usize) -> (f64, f64) {
 }
 
 fn non_finite_name(sys: &System, i: usize) -> String {
-    let n = sys.n_modes();
+    let n = sys.padded_modes();
     if i < n {
         format!("modal displacement z_{}", i + 1)
     } else if i < 2 * n {
@@ -214,7 +214,7 @@ fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError>
             let Some((y_cat, compression)) = *contact else {
                 continue;
             };
-            let s = &y[2 * n + PANTOGRAPH_STATES * p..];
+            let s = &y[sys.pantograph_offset(p)..];
             let actuator = sys.pantographs[p].actuator_force(s);
             let x = sys.position(p, t);
             monitor.observe(t, x, y_cat, compression, actuator);

@@ -2,13 +2,17 @@
 //! settings, validated once and ready to step.
 //!
 //! The simulation state is one flat vector
-//! `[z_1..z_N, ż_1..ż_N, (y_h, ẏ_h, y_f, ẏ_f, y_s) per pantograph]`: modal
-//! displacements (mass-normalised, so z has units m·√kg) and velocities,
-//! then each pantograph's states (m, m/s). The right-hand side
-//! ([`System::derivatives`]) costs O(N) per pantograph in contact.
+//! `[z_1..z_N, 0.., ż_1..ż_N, 0.., (y_h, ẏ_h, y_f, ẏ_f, y_s) per pantograph]`:
+//! modal displacements (mass-normalised, so z has units m·√kg) and
+//! velocities, each padded with zeros to a whole number of
+//! [`LANES`]-mode blocks ([`System::padded_modes`] entries), then each
+//! pantograph's states (m, m/s) from [`System::pantograph_offset`]. The
+//! right-hand side ([`System::derivatives`]) costs O(N) per pantograph in
+//! contact.
 
 use std::sync::Arc;
 
+use crate::catenary::modes::{blocks_for, dot, Block, LANES};
 use crate::catenary::{Catenary, Modes};
 use crate::contact;
 use crate::error::{invalid, positive, SimError};
@@ -36,9 +40,10 @@ pub struct System {
     pub warnings: Vec<String>,
     /// Number of RK4 steps.
     pub steps: usize,
-    stiffness: Vec<f64>,
-    damping: Vec<f64>,
-    sag_force: Vec<f64>,
+    /// Per mode, in blocks: ω_i², 2ζω_i and the sag load's modal force ω_i² z_sag,i.
+    pub(crate) stiffness: Vec<Block>,
+    pub(crate) damping: Vec<Block>,
+    pub(crate) sag_force: Vec<Block>,
 }
 
 /// Fastest train accepted, km/h.
@@ -206,11 +211,20 @@ impl System {
         let zeta = catenary.damping_ratio;
         let stiffness: Vec<f64> = modes.omega.iter().map(|w| w * w).collect();
         let damping: Vec<f64> = modes.omega.iter().map(|w| 2.0 * zeta * w).collect();
-        let sag_force = stiffness
+        let sag_force: Vec<f64> = stiffness
             .iter()
             .zip(&modes.sag_displacement)
             .map(|(k, z)| k * z)
             .collect();
+        let blocks = |v: &[f64]| {
+            let mut b = vec![[0.0; LANES]; blocks_for(v.len())];
+            for (i, x) in v.iter().enumerate() {
+                b[i / LANES][i % LANES] = *x;
+            }
+            b
+        };
+        let (stiffness, damping, sag_force) =
+            (blocks(&stiffness), blocks(&damping), blocks(&sag_force));
         let steps = steps as usize;
         let mut sys = System {
             name: spec.name.clone().unwrap_or_else(|| "system".into()),
@@ -243,9 +257,20 @@ impl System {
         self.modes.n_modes()
     }
 
+    /// Number of modal entries in each half of the state: N rounded up to
+    /// whole blocks of [`LANES`] (the extra entries stay zero).
+    pub fn padded_modes(&self) -> usize {
+        blocks_for(self.n_modes()) * LANES
+    }
+
+    /// Where pantograph `p`'s five states start in the state vector.
+    pub fn pantograph_offset(&self, p: usize) -> usize {
+        2 * self.padded_modes() + PANTOGRAPH_STATES * p
+    }
+
     /// Length of the flat state vector.
     pub fn state_len(&self) -> usize {
-        2 * self.n_modes() + PANTOGRAPH_STATES * self.pantographs.len()
+        self.pantograph_offset(self.pantographs.len())
     }
 
     /// The largest stable RK4 step and what sets it.
@@ -368,7 +393,7 @@ impl System {
         }
         let n = self.n_modes();
         let y_cat = self.modes.table().eval_dot(x, &y[..n], phi);
-        let s = &y[2 * n + PANTOGRAPH_STATES * p..];
+        let s = &y[self.pantograph_offset(p)..];
         let pant = &self.pantographs[p];
         Some((
             y_cat,
@@ -382,7 +407,11 @@ impl System {
     /// each pantograph's (wire displacement, compression) is written into
     /// `contacts` (`None` while it is not under the catenary). Allocation-free;
     /// O(N) per pantograph.
-    #[inline(always)]
+    ///
+    /// This is the model's right-hand side written plainly; the integrator
+    /// ([`crate::integrator::Rk4`]) evaluates the same expressions, fused
+    /// into its passes over the modes, and a test checks that its steps
+    /// are bit for bit those of textbook RK4 on this function.
     pub fn derivatives(
         &self,
         y: &[f64],
@@ -391,7 +420,7 @@ impl System {
         out: &mut [f64],
         contacts: &mut [Option<(f64, f64)>],
     ) {
-        let n = self.n_modes();
+        let n = self.padded_modes();
         let (z, zd) = (&y[..n], &y[n..2 * n]);
         // Pantographs first: their contact forces enter the modal equations.
         let (modal, pantographs) = out.split_at_mut(2 * n);
@@ -402,45 +431,31 @@ impl System {
                 d.fill(0.0);
                 continue;
             };
-            let off = 2 * n + PANTOGRAPH_STATES * p;
+            let off = self.pantograph_offset(p);
             let s = &y[off..off + PANTOGRAPH_STATES];
-            let y_cat = crate::catenary::modes::dot(phi, z);
+            let y_cat = dot(phi, z);
             let compression =
                 contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat);
             contacts[p] = Some((y_cat, compression));
             pant.derivatives(s, contact::contact_force(compression), stops[p], d);
         }
-        // Each pantograph in contact pushes on the wire with F·φ_i(x).
-        let mut pushing = contacts.iter().enumerate().filter_map(|(p, c)| {
-            let force = contact::contact_force(c.map_or(0.0, |c| c.1));
-            (force > 0.0).then(|| (force, shapes.of(p).unwrap_or(&[])))
-        });
-        // Equal-length slices: no bounds checks, and the loops vectorise.
         let (q, k, c) = (
-            &self.sag_force[..n],
-            &self.stiffness[..n],
-            &self.damping[..n],
+            self.sag_force.as_flattened(),
+            self.stiffness.as_flattened(),
+            self.damping.as_flattened(),
         );
         let (dz, dzd) = modal.split_at_mut(n);
         dz.copy_from_slice(zd);
-        match pushing.next() {
-            // The usual case, one pantograph in contact: one pass.
-            Some((force, phi)) => {
-                let phi = &phi[..n];
-                for i in 0..n {
-                    dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i] + force * phi[i];
-                }
-            }
-            None => {
-                for i in 0..n {
-                    dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i];
-                }
-            }
+        for i in 0..n {
+            dzd[i] = q[i] - k[i] * z[i] - c[i] * zd[i];
         }
-        for (force, phi) in pushing {
-            let phi = &phi[..n];
-            for i in 0..n {
-                dzd[i] += force * phi[i];
+        // Each pantograph in contact pushes on the wire with F·φ_i(x).
+        for (p, c) in contacts.iter().enumerate() {
+            if let (Some((_, compression)), Some(phi)) = (c, shapes.of(p)) {
+                let force = contact::contact_force(*compression);
+                for i in 0..n {
+                    dzd[i] += force * phi[i];
+                }
             }
         }
     }
@@ -452,42 +467,54 @@ impl System {
 /// step's first, so a step needs two table look-ups, not four.
 #[derive(Debug, Clone)]
 pub struct ContactShapes {
-    n: usize,
-    phi: Vec<f64>,
+    blocks: usize,
+    phi: Vec<Block>,
     under: Vec<bool>,
 }
 
 impl ContactShapes {
     /// Storage for `sys`'s pantographs and modes.
     pub fn new(sys: &System) -> Self {
-        let p = sys.pantographs.len();
+        let blocks = blocks_for(sys.n_modes());
         ContactShapes {
-            n: sys.n_modes(),
-            phi: vec![0.0; p * sys.n_modes()],
-            under: vec![false; p],
+            blocks,
+            phi: vec![[0.0; LANES]; sys.pantographs.len() * blocks],
+            under: vec![false; sys.pantographs.len()],
         }
     }
 
     /// Looks the shapes up at every pantograph's position at time `t`.
     #[inline(always)]
     pub fn fill(&mut self, sys: &System, t: f64) {
-        let n = self.n;
+        let nb = self.blocks;
         for (p, under) in self.under.iter_mut().enumerate() {
             let x = sys.position(p, t);
             *under = sys.under_catenary(x);
             if *under {
-                sys.modes.table().eval(x, &mut self.phi[p * n..(p + 1) * n]);
+                sys.modes
+                    .table()
+                    .eval_blocks(x, &mut self.phi[p * nb..(p + 1) * nb]);
             }
         }
     }
 
-    /// The shapes at pantograph `p`, if it is under the catenary.
+    /// The shapes at pantograph `p` (padded to [`System::padded_modes`]
+    /// entries), if it is under the catenary.
     #[inline(always)]
     pub fn of(&self, p: usize) -> Option<&[f64]> {
-        if self.under[p] {
-            Some(&self.phi[p * self.n..(p + 1) * self.n])
-        } else {
-            None
-        }
+        self.under[p].then(|| self.blocks_of(p).as_flattened())
+    }
+
+    /// Pantograph `p`'s shapes in blocks, whether or not it is under the
+    /// catenary (then they are stale but finite, and its contact force is 0).
+    #[inline(always)]
+    pub(crate) fn blocks_of(&self, p: usize) -> &[Block] {
+        &self.phi[p * self.blocks..(p + 1) * self.blocks]
+    }
+
+    /// Whether pantograph `p` is under the catenary.
+    #[inline(always)]
+    pub(crate) fn under(&self, p: usize) -> bool {
+        self.under[p]
     }
 }

@@ -81,9 +81,12 @@ fn undamped_free_vibration_keeps_its_energy() {
         let (y_cat, compression) = sys.contact(0, 0.0, y, &mut phi).unwrap();
         let _ = y_cat;
         let cat: f64 = (0..n)
-            .map(|i| 0.5 * (y[n + i].powi(2) + sys.modes.omega[i].powi(2) * y[i].powi(2)))
+            .map(|i| {
+                let velocity = y[sys.padded_modes() + i];
+                0.5 * (velocity.powi(2) + sys.modes.omega[i].powi(2) * y[i].powi(2))
+            })
             .sum();
-        let s = &y[2 * n..];
+        let s = &y[sys.pantograph_offset(0)..];
         let g = if compression > 0.0 {
             compression.powi(2) / (2.0 * p.shoe_stiffness)
         } else {
@@ -110,7 +113,8 @@ fn undamped_free_vibration_keeps_its_energy() {
             &mut stops,
         );
         largest_drift = largest_drift.max((energy(&y) - e0).abs());
-        largest_kinetic = largest_kinetic.max(0.5 * p.frame_mass * y[2 * n + 3].powi(2));
+        largest_kinetic =
+            largest_kinetic.max(0.5 * p.frame_mass * y[sys.pantograph_offset(0) + 3].powi(2));
     }
     // The system does move (energy is exchanged), and the total stays put.
     assert!(largest_kinetic > 1e-3, "{largest_kinetic}");

@@ -17,6 +17,18 @@ use super::geometry::Catenary;
 use crate::error::{invalid, SimError};
 use crate::spec::{ModeSelection, SagReference};
 
+/// Modes are processed this many at a time (one vector register of f64 with AVX2).
+pub const LANES: usize = 4;
+
+/// `LANES` consecutive modes' values; modal arrays in the hot loop are
+/// slices of blocks, padded with zeros past the last kept mode.
+pub type Block = [f64; LANES];
+
+/// Number of blocks that hold `n` modes.
+pub fn blocks_for(n: usize) -> usize {
+    n.div_ceil(LANES)
+}
+
 /// The contact-wire shapes φ_i(x) of the kept modes on a uniform grid, with
 /// their slopes, for cubic Hermite interpolation.
 ///
@@ -27,11 +39,13 @@ use crate::spec::{ModeSelection, SagReference};
 #[derive(Debug, Clone)]
 pub struct ShapeTable {
     modes: usize,
+    blocks: usize,
     cells: usize,
     step: f64,
     inv_step: f64,
-    /// Row j: φ_0..φ_{N-1} at x_j, then h·φ'_0..h·φ'_{N-1}.
-    data: Vec<f64>,
+    /// Row j: φ_0..φ_{N-1} at x_j, then h·φ'_0..h·φ'_{N-1}, each padded
+    /// with zeros to whole blocks.
+    data: Vec<Block>,
 }
 
 impl ShapeTable {
@@ -65,15 +79,44 @@ impl ShapeTable {
     }
 
     /// Writes φ_i(x) of every kept mode into `out` (length N). `x` must lie in [0, L].
-    #[inline(always)]
     pub fn eval(&self, x: f64, out: &mut [f64]) {
-        let n = self.modes;
+        let mut blocks = [[0.0; LANES]; 1];
+        for (b, chunk) in out[..self.modes].chunks_mut(LANES).enumerate() {
+            self.eval_range(x, b, &mut blocks);
+            chunk.copy_from_slice(&blocks[0][..chunk.len()]);
+        }
+    }
+
+    /// Writes φ_i(x) of every kept mode into `out`, in blocks (length
+    /// [`ShapeTable::blocks`]; the padding comes out zero). `x` must lie in [0, L].
+    #[inline(always)]
+    pub fn eval_blocks(&self, x: f64, out: &mut [Block]) {
+        self.eval_range(x, 0, out);
+    }
+
+    /// Blocks `first..first + out.len()` of the shapes at `x`.
+    #[inline(always)]
+    fn eval_range(&self, x: f64, first: usize, out: &mut [Block]) {
+        let nb = self.blocks;
         let (j, [h00, h10, h01, h11]) = self.weights(x);
-        let row = &self.data[j * 2 * n..(j + 2) * 2 * n];
-        let (p0, d0, p1, d1) = (&row[..n], &row[n..2 * n], &row[2 * n..3 * n], &row[3 * n..]);
-        let out = &mut out[..n];
-        for i in 0..n {
-            out[i] = h00 * p0[i] + h10 * d0[i] + h01 * p1[i] + h11 * d1[i];
+        let row = &self.data[j * 2 * nb..(j + 2) * 2 * nb];
+        let (p0, d0, p1, d1) = (
+            &row[..nb],
+            &row[nb..2 * nb],
+            &row[2 * nb..3 * nb],
+            &row[3 * nb..],
+        );
+        let m = out.len();
+        let (p0, d0, p1, d1) = (
+            &p0[first..first + m],
+            &d0[first..first + m],
+            &p1[first..first + m],
+            &d1[first..first + m],
+        );
+        for b in 0..m {
+            for l in 0..LANES {
+                out[b][l] = h00 * p0[b][l] + h10 * d0[b][l] + h01 * p1[b][l] + h11 * d1[b][l];
+            }
         }
     }
 
@@ -81,6 +124,27 @@ impl ShapeTable {
     pub fn step(&self) -> f64 {
         self.step
     }
+
+    /// Number of blocks that hold the kept modes.
+    pub fn blocks(&self) -> usize {
+        self.blocks
+    }
+}
+
+/// Σ a_i b_i over blocks, lane by lane, then the lanes in a fixed order:
+/// the same operations, in the same order, as [`dot`] on the unpadded
+/// slices (the padding adds exact zeros).
+#[inline(always)]
+pub fn dot_blocks(a: &[Block], b: &[Block]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; LANES];
+    for i in 0..n {
+        for k in 0..LANES {
+            acc[k] += a[i][k] * b[i][k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// The natural modes of a catenary, ready for simulation.
@@ -454,13 +518,18 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
     }
     let values = &sin_grid * b;
     let slopes = &cos_grid * b;
-    let mut data = Vec::with_capacity((cells + 1) * 2 * n);
+    let nb = blocks_for(n);
+    let mut data = vec![[0.0; LANES]; (cells + 1) * 2 * nb];
     for j in 0..=cells {
-        data.extend(values.row(j).iter());
-        data.extend(slopes.row(j).iter());
+        let row = &mut data[j * 2 * nb..(j + 1) * 2 * nb];
+        for i in 0..n {
+            row[i / LANES][i % LANES] = values[(j, i)];
+            row[nb + i / LANES][i % LANES] = slopes[(j, i)];
+        }
     }
     ShapeTable {
         modes: n,
+        blocks: nb,
         cells,
         step,
         inv_step: 1.0 / step,

@@ -1,0 +1,68 @@
+//! Prints a digest of the full histories of several systems (bits of every
+//! sample), to compare two builds of the integrator.
+use pancat_sim::{simulate, RunOptions, System, SystemSpec};
+use std::hash::{DefaultHasher, Hash, Hasher};
+
+fn main() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../studies/systems/");
+    let load = |f: &str| {
+        SystemSpec::from_json(&std::fs::read_to_string(format!("{path}{f}")).unwrap()).unwrap()
+    };
+    let mut cases: Vec<(String, SystemSpec)> = Vec::new();
+    for f in ["baseline.json", "aluminium.json"] {
+        let s = load(f);
+        for v in [135.0, 170.0, 185.0] {
+            let mut s = s.clone();
+            s.speed_kmh = v;
+            cases.push((format!("{f} {v}"), s));
+        }
+    }
+    for entry in std::fs::read_dir(path).unwrap() {
+        let p = entry.unwrap().path();
+        let f = p.file_name().unwrap().to_str().unwrap().to_string();
+        if f.ends_with(".json") && f != "baseline.json" && f != "aluminium.json" {
+            cases.push((f.clone(), load(&f)));
+        }
+    }
+    // Two pantographs, one with stops, sagged, M = 23 (not a multiple of 4).
+    let mut s = load("baseline.json");
+    let mut second = s.pantographs[0].clone();
+    second.start_position = -20.0;
+    second.stops = Some(pancat_sim::spec::StopsSpec {
+        lower: -0.01,
+        upper: 0.01,
+    });
+    s.pantographs.push(second);
+    s.speed_kmh = 185.0;
+    s.catenary.sine_terms = 23;
+    s.catenary.sag = 0.05;
+    cases.push(("two pantographs".into(), s));
+    cases.sort_by(|a, b| a.0.cmp(&b.0));
+    for (name, spec) in cases {
+        let sys = System::from_spec(&spec).unwrap();
+        let r = simulate(
+            &sys,
+            &RunOptions {
+                history_every: Some(1),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let mut h = DefaultHasher::new();
+        for s in &r.history.as_ref().unwrap().samples {
+            for v in [
+                s.t,
+                s.x,
+                s.y_cat,
+                s.y_head,
+                s.y_frame,
+                s.f_contact,
+                s.f_actuator,
+            ] {
+                v.to_bits().hash(&mut h);
+            }
+        }
+        let m: Vec<f64> = r.pantographs.iter().map(|m| m.delta_f).collect();
+        println!("{name:40} {:016x} {:?} {:?}", h.finish(), m, r.status);
+    }
+}

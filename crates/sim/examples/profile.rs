@@ -1,0 +1,34 @@
+//! Runs the baseline (M from the first argument, default 20) a number of
+//! times, for profilers: `cargo run --release -p pancat-sim --example profile -- 20 100 [modes|step|whole]`.
+use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
+use std::sync::Arc;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let m: usize = args.get(1).map_or(20, |s| s.parse().unwrap());
+    let reps: usize = args.get(2).map_or(100, |s| s.parse().unwrap());
+    let what = args.get(3).map_or("whole", |s| s.as_str());
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../studies/systems/baseline.json"
+    );
+    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    spec.catenary.sine_terms = m;
+    let catenary = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
+    let modes = Arc::new(Modes::compute(&catenary).unwrap());
+    let sys = System::with_modes(&spec, modes).unwrap();
+    let mut acc = 0.0;
+    let t0 = std::time::Instant::now();
+    for _ in 0..reps {
+        match what {
+            "modes" => acc += Modes::compute(&catenary).unwrap().omega[0],
+            "step" => acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f,
+            _ => {
+                let sys = System::from_spec(&spec).unwrap();
+                acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
+            }
+        }
+    }
+    let per = t0.elapsed().as_secs_f64() / reps as f64;
+    println!("{what} M={m}: {:.3} ms per run ({acc})", per * 1e3);
+}

@@ -1,0 +1,73 @@
+//! The fused RK4 ([`pancat_sim::integrator::Rk4`]) against textbook RK4 on
+//! the plain right-hand side ([`System::derivatives`]): the same states, bit
+//! for bit, in every configuration the step has a branch for.
+
+mod common;
+
+use pancat_sim::integrator::Rk4;
+use pancat_sim::spec::{SeriesSuspensionSpec, StopsSpec};
+use pancat_sim::System;
+
+fn compare(name: &str, spec: &pancat_sim::SystemSpec, steps: usize) {
+    let sys = System::from_spec(spec).unwrap();
+    let mut fused = Rk4::new(&sys);
+    let mut textbook = common::TextbookRk4::new(&sys);
+    let (mut y1, mut y2) = (sys.initial_state(), sys.initial_state());
+    let n_p = sys.pantographs.len();
+    let (mut s1, mut s2) = (vec![Default::default(); n_p], vec![Default::default(); n_p]);
+    let dt = sys.time_step;
+    let mut contacts = 0;
+    for k in 0..steps.min(sys.steps) {
+        let t = k as f64 * dt;
+        let c1 = fused.begin(&sys, t, &y1, &s1).to_vec();
+        fused.complete(&sys, t, dt, &mut y1, &mut s1);
+        let c2 = textbook.step(&sys, t, dt, &mut y2, &mut s2);
+        let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&y1), bits(&y2), "{name}: states differ after step {k}");
+        assert_eq!(c1, c2, "{name}: contacts differ at step {k}");
+        assert_eq!(s1, s2, "{name}: stops differ after step {k}");
+        contacts += c1.iter().filter(|c| c.is_some()).count();
+    }
+    assert!(
+        contacts > 0,
+        "{name}: no pantograph ever reached the catenary"
+    );
+}
+
+#[test]
+fn fused_steps_match_textbook_rk4() {
+    let base = common::system("baseline");
+    compare("baseline", &base, 3000);
+    // Losses of contact.
+    let mut fast = base.clone();
+    fast.speed_kmh = 185.0;
+    compare("baseline at 185 km/h", &fast, 3000);
+    // Air-cylinder suspension; active; one-way dampers.
+    compare("ideal", &common::system("ideal"), 3000);
+    compare("lqr", &common::system("lqr-full-state"), 3000);
+    // Two pantographs, one arriving late with stops, one-way dampers,
+    // a series suspension, sag, and N = 11 modes (not a multiple of the block).
+    let mut two = fast.clone();
+    two.catenary.sine_terms = 22;
+    two.catenary.sag = 0.05;
+    two.pantographs[0].head_one_way_damping = 40.0;
+    two.pantographs[0].frame_one_way_damping = 60.0;
+    let mut second = two.pantographs[0].clone();
+    second.start_position = -20.0;
+    second.stops = Some(StopsSpec {
+        lower: -0.01,
+        upper: 0.01,
+    });
+    second.series_suspension = Some(SeriesSuspensionSpec {
+        stiffness: 800.0,
+        damping: 120.0,
+    });
+    two.pantographs.push(second);
+    compare("two pantographs", &two, 3000);
+    // Three pantographs (the general path of the pass over the modes).
+    let mut three = two.clone();
+    let mut third = three.pantographs[0].clone();
+    third.start_position = -40.0;
+    three.pantographs.push(third);
+    compare("three pantographs", &three, 3000);
+}
