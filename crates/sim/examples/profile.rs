@@ -18,17 +18,26 @@ fn main() {
     let modes = Arc::new(Modes::compute(&catenary).unwrap());
     let sys = System::with_modes(&spec, modes).unwrap();
     let mut acc = 0.0;
-    let t0 = std::time::Instant::now();
-    for _ in 0..reps {
-        match what {
-            "modes" => acc += Modes::compute(&catenary).unwrap().omega[0],
-            "step" => acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f,
-            _ => {
-                let sys = System::from_spec(&spec).unwrap();
-                acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
+    // The fastest of 10 batches: the least disturbed by the rest of the machine.
+    let mut best = f64::INFINITY;
+    for _ in 0..10 {
+        let t0 = std::time::Instant::now();
+        for _ in 0..reps.div_ceil(10) {
+            match what {
+                "modes" => acc += Modes::compute(&catenary).unwrap().omega[0],
+                "step" => {
+                    acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
+                }
+                _ => {
+                    let sys = System::from_spec(&spec).unwrap();
+                    acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
+                }
             }
         }
+        best = best.min(t0.elapsed().as_secs_f64() / reps.div_ceil(10) as f64);
     }
-    let per = t0.elapsed().as_secs_f64() / reps as f64;
-    println!("{what} M={m}: {:.3} ms per run ({acc})", per * 1e3);
+    println!(
+        "{what} M={m}: {:.3} ms per run, fastest batch ({acc:.3})",
+        best * 1e3
+    );
 }

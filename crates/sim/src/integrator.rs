@@ -210,19 +210,18 @@ impl Rk4 {
             force: &self.force,
             shapes,
             next,
-            acc: &mut self.acc,
         };
-        // A constant count lets the compiler unroll the loops over pantographs.
+        // With one or two pantographs, the count is a constant and the
+        // partial sums are locals: the compiler unrolls the loops over
+        // pantographs and keeps the sums in registers.
+        let wires = &mut self.wire;
         match self.force.len() {
-            1 => modal_pass(args, 1),
-            2 => modal_pass(args, 2),
-            n => modal_pass(args, n),
+            1 => modal_pass(args, &mut [[0.0; LANES]; 1], wires),
+            2 => modal_pass(args, &mut [[0.0; LANES]; 2], wires),
+            _ => modal_pass(args, &mut self.acc, wires),
         }
         pantograph_rk(pass, a, pant_states, &mut self.pants);
         if pass != Pass::Last {
-            for (acc, wire) in self.acc.iter().zip(self.wire.iter_mut()) {
-                *wire = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-            }
             pantograph_stage(
                 sys,
                 stops,
@@ -323,13 +322,13 @@ struct ModalPass<'a> {
     /// Shapes at this stage's and at the next stage's positions.
     shapes: &'a ContactShapes,
     next: &'a ContactShapes,
-    /// Out: lane sums of the next stage's wire displacements.
-    acc: &'a mut [Block],
 }
 
-/// One stage's pass over the modes, `n_p` pantographs (see the module docs).
+/// One stage's pass over the modes (see the module docs). `acc` holds one
+/// lane-wise partial sum per pantograph; the next stage's wire
+/// displacements are written into `wires`.
 #[inline(always)]
-fn modal_pass(args: ModalPass, n_p: usize) {
+fn modal_pass(args: ModalPass, acc: &mut [Block], wires: &mut [f64]) {
     let ModalPass {
         pass,
         a,
@@ -340,8 +339,8 @@ fn modal_pass(args: ModalPass, n_p: usize) {
         force,
         shapes,
         next,
-        acc,
     } = args;
+    let n_p = acc.len();
     let nb = scratch.len();
     let (q, k, c) = (
         &sys.sag_force[..nb],
@@ -349,59 +348,73 @@ fn modal_pass(args: ModalPass, n_p: usize) {
         &sys.damping[..nb],
     );
     let (z, zd) = (&mut z[..nb], &mut zd[..nb]);
-    let (force, acc) = (&force[..n_p], &mut acc[..n_p]);
+    let force = &force[..n_p];
     acc.fill([0.0; LANES]);
     for b in 0..nb {
-        let m = &mut scratch[b];
+        // Everything is read into locals first and written back last, so
+        // that the compiler sees no aliasing and keeps each block in one
+        // vector register.
+        let (zb, zdb, mut m) = (z[b], zd[b], scratch[b]);
         let (zs, zds) = match pass {
-            Pass::First => (z[b], zd[b]),
+            Pass::First => (zb, zdb),
             _ => (m.z, m.zd),
         };
         // The stage's modal accelerations: q − ω²z − 2ζωż + Σ F_p φ_p.
-        let mut acc_b = [0.0; LANES];
-        for l in 0..LANES {
-            acc_b[l] = q[b][l] - k[b][l] * zs[l] - c[b][l] * zds[l];
-        }
-        for (p, f) in force.iter().enumerate() {
-            let phi = &shapes.blocks_of(p)[b];
-            for l in 0..LANES {
-                acc_b[l] += f * phi[l];
-            }
+        let mut accel = sub(sub(q[b], mul(k[b], zs)), mul(c[b], zds));
+        for (p, &f) in force.iter().enumerate() {
+            accel = add(accel, scale(f, shapes.blocks()[p * nb + b]));
         }
         // k for z is the stage velocity, k for ż the acceleration.
         match pass {
             Pass::First => {
                 m.sum_z = zds;
-                m.sum_zd = acc_b;
+                m.sum_zd = accel;
             }
             Pass::Second => {
                 m.k2_z = zds;
-                m.k2_zd = acc_b;
+                m.k2_zd = accel;
             }
             Pass::Third => {
-                for l in 0..LANES {
-                    m.sum_z[l] += 2.0 * (m.k2_z[l] + zds[l]);
-                    m.sum_zd[l] += 2.0 * (m.k2_zd[l] + acc_b[l]);
-                }
+                m.sum_z = add(m.sum_z, scale(2.0, add(m.k2_z, zds)));
+                m.sum_zd = add(m.sum_zd, scale(2.0, add(m.k2_zd, accel)));
             }
             Pass::Last => {
-                for l in 0..LANES {
-                    z[b][l] += a * (m.sum_z[l] + zds[l]);
-                    zd[b][l] += a * (m.sum_zd[l] + acc_b[l]);
-                }
+                z[b] = add(zb, scale(a, add(m.sum_z, zds)));
+                zd[b] = add(zdb, scale(a, add(m.sum_zd, accel)));
             }
         }
         if pass != Pass::Last {
-            for l in 0..LANES {
-                m.z[l] = z[b][l] + a * zds[l];
-                m.zd[l] = zd[b][l] + a * acc_b[l];
-            }
+            m.z = add(zb, scale(a, zds));
+            m.zd = add(zdb, scale(a, accel));
             for (p, acc) in acc.iter_mut().enumerate() {
-                let phi = &next.blocks_of(p)[b];
-                for l in 0..LANES {
-                    acc[l] += phi[l] * m.z[l];
-                }
+                *acc = add(*acc, mul(next.blocks()[p * nb + b], m.z));
             }
+            scratch[b] = m;
         }
     }
+    if pass != Pass::Last {
+        for (acc, wire) in acc.iter().zip(wires.iter_mut()) {
+            *wire = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        }
+    }
+}
+
+#[inline(always)]
+fn add(a: Block, b: Block) -> Block {
+    std::array::from_fn(|l| a[l] + b[l])
+}
+
+#[inline(always)]
+fn sub(a: Block, b: Block) -> Block {
+    std::array::from_fn(|l| a[l] - b[l])
+}
+
+#[inline(always)]
+fn mul(a: Block, b: Block) -> Block {
+    std::array::from_fn(|l| a[l] * b[l])
+}
+
+#[inline(always)]
+fn scale(s: f64, a: Block) -> Block {
+    std::array::from_fn(|l| s * a[l])
 }

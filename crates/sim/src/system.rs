@@ -293,13 +293,9 @@ impl System {
         );
         // max over the grid of Σφ_i(x)²: the wire's inverse effective mass at x.
         let table = self.modes.table();
-        let mut phi = vec![0.0; n];
-        let mut inv_mass: f64 = 0.0;
-        let cells = (self.modes.catenary.length / table.step()).round() as usize;
-        for j in 0..=cells {
-            table.eval(j as f64 * table.step(), &mut phi);
-            inv_mass = inv_mass.max(phi.iter().map(|p| p * p).sum());
-        }
+        let inv_mass = (0..=table.cells())
+            .map(|j| table.node(j).iter().map(|p| p * p).sum::<f64>())
+            .fold(0.0, f64::max);
         for (i, p) in self.pantographs.iter().enumerate() {
             let [c1, c2, c3, c4] = p.gains.unwrap_or([0.0; 4]);
             let (mh, mf) = (p.head_mass, p.frame_mass);
@@ -510,6 +506,12 @@ impl ContactShapes {
     #[inline(always)]
     pub(crate) fn blocks_of(&self, p: usize) -> &[Block] {
         &self.phi[p * self.blocks..(p + 1) * self.blocks]
+    }
+
+    /// Every pantograph's shapes in blocks, pantograph by pantograph.
+    #[inline(always)]
+    pub(crate) fn blocks(&self) -> &[Block] {
+        &self.phi
     }
 
     /// Whether pantograph `p` is under the catenary.

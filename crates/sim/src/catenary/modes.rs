@@ -45,7 +45,7 @@ pub struct ShapeTable {
     inv_step: f64,
     /// Row j: φ_0..φ_{N-1} at x_j, then h·φ'_0..h·φ'_{N-1}, each padded
     /// with zeros to whole blocks.
-    data: Vec<Block>,
+    data: Vec<f64>,
 }
 
 impl ShapeTable {
@@ -99,7 +99,9 @@ impl ShapeTable {
     fn eval_range(&self, x: f64, first: usize, out: &mut [Block]) {
         let nb = self.blocks;
         let (j, [h00, h10, h01, h11]) = self.weights(x);
-        let row = &self.data[j * 2 * nb..(j + 2) * 2 * nb];
+        let row = self.data[j * 2 * nb * LANES..(j + 2) * 2 * nb * LANES]
+            .as_chunks::<LANES>()
+            .0;
         let (p0, d0, p1, d1) = (
             &row[..nb],
             &row[nb..2 * nb],
@@ -118,6 +120,18 @@ impl ShapeTable {
                 out[b][l] = h00 * p0[b][l] + h10 * d0[b][l] + h01 * p1[b][l] + h11 * d1[b][l];
             }
         }
+    }
+
+    /// φ_0..φ_{N-1} at grid node `j` (x = j·[`ShapeTable::step`]), exactly
+    /// as tabulated.
+    pub fn node(&self, j: usize) -> &[f64] {
+        let width = 2 * self.blocks * LANES;
+        &self.data[j * width..j * width + self.modes]
+    }
+
+    /// Number of grid cells (the nodes are 0..=cells).
+    pub fn cells(&self) -> usize {
+        self.cells
     }
 
     /// Grid spacing, m.
@@ -501,38 +515,51 @@ pub struct ModeInfo {
 fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeTable {
     use std::f64::consts::PI;
     let n = amplitudes.ncols();
+    let nb = blocks_for(n);
+    let np = nb * LANES;
     let cells = 32 * m_terms.max(4);
     let step = length / cells as f64;
-    let b = amplitudes.rows(m_terms, m_terms);
-    let mut sin_grid = DMatrix::<f64>::zeros(cells + 1, m_terms);
-    let mut cos_grid = DMatrix::<f64>::zeros(cells + 1, m_terms);
-    let mut s = vec![0.0; m_terms];
-    let mut c = vec![0.0; m_terms];
-    for j in 0..=cells {
-        sin_cos_series(PI * j as f64 * step / length, &mut s, &mut c);
-        for m in 1..=m_terms {
-            let k = m as f64 * PI / length;
-            sin_grid[(j, m - 1)] = s[m - 1];
-            cos_grid[(j, m - 1)] = k * step * c[m - 1];
+    // The contact-wire amplitudes, one row per mode, padded with zero rows.
+    let mut b = DMatrix::<f64>::zeros(np, m_terms);
+    b.rows_mut(0, n)
+        .copy_from(&amplitudes.rows(m_terms, m_terms).transpose());
+    // Columns 2j and 2j + 1: sin(mπx_j/L) and h·(mπ/L)·cos(mπx_j/L),
+    // m = 1..M, so that the product's columns are the table's rows.
+    let k_step: Vec<f64> = (1..=m_terms)
+        .map(|m| m as f64 * PI / length * step)
+        .collect();
+    let mut grid = DMatrix::<f64>::zeros(m_terms, 2 * (cells + 1));
+    let g = grid.as_mut_slice();
+    // Four grid points at a time: four independent recurrences (the
+    // arithmetic of `sin_cos_series`, lane by lane) keep the processor busy.
+    for j0 in (0..=cells).step_by(LANES) {
+        let (mut s1, mut c1) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            (s1[l], c1[l]) = (PI * (j0 + l) as f64 * step / length).sin_cos();
+        }
+        let (mut s, mut c) = (s1, c1);
+        let lanes = (cells + 1 - j0).min(LANES);
+        for m in 0..m_terms {
+            for l in 0..lanes {
+                let col = 2 * (j0 + l);
+                g[col * m_terms + m] = s[l];
+                g[(col + 1) * m_terms + m] = k_step[m] * c[l];
+            }
+            for l in 0..LANES {
+                let next_s = s[l] * c1[l] + c[l] * s1[l];
+                c[l] = c[l] * c1[l] - s[l] * s1[l];
+                s[l] = next_s;
+            }
         }
     }
-    let values = &sin_grid * b;
-    let slopes = &cos_grid * b;
-    let nb = blocks_for(n);
-    let mut data = vec![[0.0; LANES]; (cells + 1) * 2 * nb];
-    for j in 0..=cells {
-        let row = &mut data[j * 2 * nb..(j + 1) * 2 * nb];
-        for i in 0..n {
-            row[i / LANES][i % LANES] = values[(j, i)];
-            row[nb + i / LANES][i % LANES] = slopes[(j, i)];
-        }
-    }
+    let mut table = DMatrix::<f64>::zeros(np, 2 * (cells + 1));
+    table.gemm(1.0, &b, &grid, 0.0);
     ShapeTable {
         modes: n,
         blocks: nb,
         cells,
         step,
         inv_step: 1.0 / step,
-        data,
+        data: table.data.into(),
     }
 }
