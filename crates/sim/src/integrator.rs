@@ -129,22 +129,42 @@ impl Rk4 {
         y: &[f64],
         stops: &[Stop],
     ) -> &[Option<(f64, f64)>] {
+        // With one or two pantographs the count is a constant in the code
+        // below, and the compiler unrolls the loops over pantographs.
+        match self.force.len() {
+            1 => self.begin_n(sys, t, y, stops, 1),
+            2 => self.begin_n(sys, t, y, stops, 2),
+            n => self.begin_n(sys, t, y, stops, n),
+        }
+    }
+
+    /// [`Rk4::begin`] for the system's number of pantographs `n_p` (a
+    /// constant where the caller has one).
+    #[inline(always)]
+    pub(crate) fn begin_n(
+        &mut self,
+        sys: &System,
+        t: f64,
+        y: &[f64],
+        stops: &[Stop],
+        n_p: usize,
+    ) -> &[Option<(f64, f64)>] {
         // The previous step's last stage looked the shapes up at this time already.
         let cached = self
             .start_time
             .is_some_and(|s| (s - t).abs() <= 1e-12 * t.abs().max(1.0));
         if !cached {
-            self.start.fill(sys, t);
+            self.start.fill_n(sys, t, n_p);
         }
         let nb = self.modal.len();
         let z = &y[..nb * LANES].as_chunks::<LANES>().0;
-        for (p, wire) in self.wire.iter_mut().enumerate() {
+        for (p, wire) in self.wire[..n_p].iter_mut().enumerate() {
             *wire = dot_blocks(self.start.blocks_of(p), z);
         }
         let off = sys.pantograph_offset(0);
         let states = y[off..].as_chunks::<PANTOGRAPH_STATES>().0;
-        for (p, scratch) in self.pants.iter_mut().enumerate() {
-            scratch.stage = states[p];
+        for (scratch, state) in self.pants[..n_p].iter_mut().zip(&states[..n_p]) {
+            scratch.stage = *state;
         }
         pantograph_stage(
             sys,
@@ -153,7 +173,8 @@ impl Rk4 {
             &self.wire,
             &mut self.pants,
             &mut self.force,
-            &mut self.contacts,
+            Some(&mut self.contacts),
+            n_p,
         );
         &self.contacts
     }
@@ -162,23 +183,41 @@ impl Rk4 {
     /// stages and the update of `y` to `t + dt`.
     #[inline(always)]
     pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
+        match self.force.len() {
+            1 => self.complete_n(sys, t, dt, y, stops, 1),
+            2 => self.complete_n(sys, t, dt, y, stops, 2),
+            n => self.complete_n(sys, t, dt, y, stops, n),
+        }
+    }
+
+    /// [`Rk4::complete`] for `n_p` pantographs (see [`Rk4::begin_n`]).
+    #[inline(always)]
+    pub(crate) fn complete_n(
+        &mut self,
+        sys: &System,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+        stops: &mut [Stop],
+        n_p: usize,
+    ) {
         let h2 = 0.5 * dt;
         let h6 = dt / 6.0;
-        self.middle.fill(sys, t + h2);
-        self.end.fill(sys, t + dt);
+        self.middle.fill_n(sys, t + h2, n_p);
+        self.end.fill_n(sys, t + dt, n_p);
         let nb = self.modal.len();
         let (modal, pant_states) = y.split_at_mut(sys.pantograph_offset(0));
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
         let pant_states = pant_states.as_chunks_mut::<PANTOGRAPH_STATES>().0;
         // Written out stage by stage so that each pass is compiled for its stage.
-        self.stage(Pass::First, h2, sys, stops, z, zd, pant_states);
-        self.stage(Pass::Second, h2, sys, stops, z, zd, pant_states);
-        self.stage(Pass::Third, dt, sys, stops, z, zd, pant_states);
-        self.stage(Pass::Last, h6, sys, stops, z, zd, pant_states);
+        self.stage(Pass::First, h2, sys, stops, z, zd, pant_states, n_p);
+        self.stage(Pass::Second, h2, sys, stops, z, zd, pant_states, n_p);
+        self.stage(Pass::Third, dt, sys, stops, z, zd, pant_states, n_p);
+        self.stage(Pass::Last, h6, sys, stops, z, zd, pant_states, n_p);
         std::mem::swap(&mut self.start, &mut self.end);
         self.start_time = Some(t + dt);
-        self.update_stops(sys, t + dt, y, stops);
+        self.update_stops(sys, t + dt, y, stops, n_p);
     }
 
     /// One stage's passes over the modes and the pantographs.
@@ -193,6 +232,7 @@ impl Rk4 {
         z: &mut [Block],
         zd: &mut [Block],
         pant_states: &mut [Pant],
+        n_p: usize,
     ) {
         let (shapes, next) = match pass {
             Pass::First => (&self.start, &self.middle),
@@ -211,16 +251,16 @@ impl Rk4 {
             shapes,
             next,
         };
-        // With one or two pantographs, the count is a constant and the
-        // partial sums are locals: the compiler unrolls the loops over
-        // pantographs and keeps the sums in registers.
-        let wires = &mut self.wire;
-        match self.force.len() {
-            1 => modal_pass(args, &mut [[0.0; LANES]; 1], wires),
-            2 => modal_pass(args, &mut [[0.0; LANES]; 2], wires),
-            _ => modal_pass(args, &mut self.acc, wires),
-        }
-        pantograph_rk(pass, a, pant_states, &mut self.pants);
+        // With one or two pantographs, the partial sums are locals, which
+        // the compiler keeps in registers.
+        let mut local = [[0.0; LANES]; 2];
+        let acc = if n_p <= 2 {
+            &mut local[..n_p]
+        } else {
+            &mut self.acc[..n_p]
+        };
+        modal_pass(args, acc, &mut self.wire);
+        pantograph_rk(pass, a, pant_states, &mut self.pants, n_p);
         if pass != Pass::Last {
             pantograph_stage(
                 sys,
@@ -229,14 +269,22 @@ impl Rk4 {
                 &self.wire,
                 &mut self.pants,
                 &mut self.force,
-                &mut self.contacts,
+                None,
+                n_p,
             );
         }
     }
 
     #[inline(always)]
-    fn update_stops(&mut self, sys: &System, t: f64, y: &mut [f64], stops: &mut [Stop]) {
-        for (p, pant) in sys.pantographs.iter().enumerate() {
+    fn update_stops(
+        &mut self,
+        sys: &System,
+        t: f64,
+        y: &mut [f64],
+        stops: &mut [Stop],
+        n_p: usize,
+    ) {
+        for (p, pant) in sys.pantographs[..n_p].iter().enumerate() {
             if pant.stops.is_none() {
                 continue;
             }
@@ -251,9 +299,11 @@ impl Rk4 {
 }
 
 /// Evaluates every pantograph at its stage state (`scratch.stage`) with
-/// the wire displacements `wire`: contact force, (wire displacement,
-/// compression) and the derivatives (`scratch.deriv`; zero, i.e. frozen,
-/// while a pantograph is not under the catenary).
+/// the wire displacements `wire`: contact force and the derivatives
+/// (`scratch.deriv`; zero, i.e. frozen, while a pantograph is not under the
+/// catenary), and, if `contacts` is given, each (wire displacement,
+/// compression).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn pantograph_stage(
     sys: &System,
@@ -262,19 +312,30 @@ fn pantograph_stage(
     wire: &[f64],
     scratch: &mut [PantScratch],
     force: &mut [f64],
-    contacts: &mut [Option<(f64, f64)>],
+    mut contacts: Option<&mut [Option<(f64, f64)>]>,
+    n_p: usize,
 ) {
-    for (p, pant) in sys.pantographs.iter().enumerate() {
+    let (stops, wire, scratch, force) = (
+        &stops[..n_p],
+        &wire[..n_p],
+        &mut scratch[..n_p],
+        &mut force[..n_p],
+    );
+    for (p, pant) in sys.pantographs[..n_p].iter().enumerate() {
         let s = &mut scratch[p];
         if !shapes.under(p) {
-            contacts[p] = None;
+            if let Some(c) = contacts.as_deref_mut() {
+                c[p] = None;
+            }
             force[p] = 0.0;
             s.deriv = [0.0; PANTOGRAPH_STATES];
             continue;
         }
         let compression =
             contact::compression(pant.uplift_force, pant.shoe_stiffness, s.stage[0], wire[p]);
-        contacts[p] = Some((wire[p], compression));
+        if let Some(c) = contacts.as_deref_mut() {
+            c[p] = Some((wire[p], compression));
+        }
         force[p] = contact::contact_force(compression);
         pant.derivatives(&s.stage, force[p], stops[p], &mut s.deriv);
     }
@@ -283,8 +344,8 @@ fn pantograph_stage(
 /// The pantographs' part of a pass: RK4 sums, and the next stage's states
 /// `y + a·k` (or, in the last pass, the update of `y` with `a` = h/6).
 #[inline(always)]
-fn pantograph_rk(pass: Pass, a: f64, y: &mut [Pant], scratch: &mut [PantScratch]) {
-    for (y, s) in y.iter_mut().zip(scratch.iter_mut()) {
+fn pantograph_rk(pass: Pass, a: f64, y: &mut [Pant], scratch: &mut [PantScratch], n_p: usize) {
+    for (y, s) in y[..n_p].iter_mut().zip(scratch[..n_p].iter_mut()) {
         let k = s.deriv;
         match pass {
             Pass::First => s.sum = k,

@@ -144,9 +144,19 @@ fn simulate_avx2(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError>
 
 #[inline(always)]
 fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+    // With one or two pantographs the count is a constant in the loop, and
+    // the compiler unrolls the loops over pantographs.
+    match sys.pantographs.len() {
+        1 => simulate_n(sys, opts, 1),
+        2 => simulate_n(sys, opts, 2),
+        n => simulate_n(sys, opts, n),
+    }
+}
+
+#[inline(always)]
+fn simulate_n(sys: &System, opts: &RunOptions, n_p: usize) -> Result<RunReport, SimError> {
     let dt = sys.time_step;
     let steps = sys.steps;
-    let n_p = sys.pantographs.len();
     let history_len = opts
         .history_every
         .map(|every| (steps / every.max(1) + 1) * n_p);
@@ -188,7 +198,7 @@ fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError>
         let t = k as f64 * dt;
         // The sample at t: from the step's first stage, or (last sample) computed here.
         let contacts: &[Option<(f64, f64)>] = if k < steps {
-            rk4.begin(sys, t, &y, &stops)
+            &rk4.begin_n(sys, t, &y, &stops, n_p)[..n_p]
         } else {
             for (p, c) in last_contacts.iter_mut().enumerate() {
                 *c = sys.contact(p, t, &y, &mut phi);
@@ -210,7 +220,7 @@ fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError>
             break;
         }
         let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
-        for (p, (monitor, contact)) in monitors.iter_mut().zip(contacts).enumerate() {
+        for (p, (monitor, contact)) in monitors[..n_p].iter_mut().zip(contacts).enumerate() {
             let Some((y_cat, compression)) = *contact else {
                 continue;
             };
@@ -240,7 +250,7 @@ fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError>
         if k == steps {
             break;
         }
-        rk4.complete(sys, t, dt, &mut y, &mut stops);
+        rk4.complete_n(sys, t, dt, &mut y, &mut stops, n_p);
         if !all_finite(&y) {
             let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
             status = RunStatus::NonFinite {

@@ -480,10 +480,15 @@ impl ContactShapes {
     }
 
     /// Looks the shapes up at every pantograph's position at time `t`.
-    #[inline(always)]
     pub fn fill(&mut self, sys: &System, t: f64) {
+        self.fill_n(sys, t, self.under.len());
+    }
+
+    /// [`ContactShapes::fill`] for a system of `n_p` pantographs.
+    #[inline(always)]
+    pub(crate) fn fill_n(&mut self, sys: &System, t: f64, n_p: usize) {
         let nb = self.blocks;
-        for (p, under) in self.under.iter_mut().enumerate() {
+        for (p, under) in self.under[..n_p].iter_mut().enumerate() {
             let x = sys.position(p, t);
             *under = sys.under_catenary(x);
             if *under {
