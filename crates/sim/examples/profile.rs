@@ -20,6 +20,7 @@ fn main() {
     let mut acc = 0.0;
     // The fastest of 10 batches: the least disturbed by the rest of the machine.
     let mut best = f64::INFINITY;
+    let mut total = 0.0;
     for _ in 0..10 {
         let t0 = std::time::Instant::now();
         for _ in 0..reps.div_ceil(10) {
@@ -34,10 +35,13 @@ fn main() {
                 }
             }
         }
-        best = best.min(t0.elapsed().as_secs_f64() / reps.div_ceil(10) as f64);
+        let per = t0.elapsed().as_secs_f64() / reps.div_ceil(10) as f64;
+        best = best.min(per);
+        total += per / 10.0;
     }
     println!(
-        "{what} M={m}: {:.3} ms per run, fastest batch ({acc:.3})",
-        best * 1e3
+        "{what} M={m}: {:.3} ms per run in the fastest of 10 batches, {:.3} ms on average ({acc:.3})",
+        best * 1e3,
+        total * 1e3
     );
 }

@@ -523,37 +523,49 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
     let mut b = DMatrix::<f64>::zeros(np, m_terms);
     b.rows_mut(0, n)
         .copy_from(&amplitudes.rows(m_terms, m_terms).transpose());
-    // Columns 2j and 2j + 1: sin(mπx_j/L) and h·(mπ/L)·cos(mπx_j/L),
-    // m = 1..M, so that the product's columns are the table's rows.
+    // Columns 2j and 2j + 1 of `grid`: sin(mπx_j/L) and
+    // h·(mπ/L)·cos(mπx_j/L), m = 1..M, so that the product's columns are
+    // the table's rows. A chunk of grid points at a time keeps the
+    // scratch small (no large temporary to allocate and page in).
     let k_step: Vec<f64> = (1..=m_terms)
         .map(|m| m as f64 * PI / length * step)
         .collect();
-    let mut grid = DMatrix::<f64>::zeros(m_terms, 2 * (cells + 1));
-    let g = grid.as_mut_slice();
-    // Four grid points at a time: four independent recurrences (the
-    // arithmetic of `sin_cos_series`, lane by lane) keep the processor busy.
-    for j0 in (0..=cells).step_by(LANES) {
-        let (mut s1, mut c1) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            (s1[l], c1[l]) = (PI * (j0 + l) as f64 * step / length).sin_cos();
-        }
-        let (mut s, mut c) = (s1, c1);
-        let lanes = (cells + 1 - j0).min(LANES);
-        for m in 0..m_terms {
-            for l in 0..lanes {
-                let col = 2 * (j0 + l);
-                g[col * m_terms + m] = s[l];
-                g[(col + 1) * m_terms + m] = k_step[m] * c[l];
-            }
-            for l in 0..LANES {
-                let next_s = s[l] * c1[l] + c[l] * s1[l];
-                c[l] = c[l] * c1[l] - s[l] * s1[l];
-                s[l] = next_s;
-            }
-        }
-    }
+    const CHUNK: usize = 16 * LANES;
+    let mut grid = DMatrix::<f64>::zeros(m_terms, 2 * CHUNK);
     let mut table = DMatrix::<f64>::zeros(np, 2 * (cells + 1));
-    table.gemm(1.0, &b, &grid, 0.0);
+    for first in (0..=cells).step_by(CHUNK) {
+        let points = (cells + 1 - first).min(CHUNK);
+        let g = grid.as_mut_slice();
+        // Four grid points at a time: four independent recurrences (the
+        // arithmetic of `sin_cos_series`, lane by lane) keep the processor busy.
+        for j0 in (0..points).step_by(LANES) {
+            let (mut s1, mut c1) = ([0.0; LANES], [0.0; LANES]);
+            for l in 0..LANES {
+                let j = first + j0 + l;
+                (s1[l], c1[l]) = (PI * j as f64 * step / length).sin_cos();
+            }
+            let (mut s, mut c) = (s1, c1);
+            let lanes = (points - j0).min(LANES);
+            for m in 0..m_terms {
+                for l in 0..lanes {
+                    let col = 2 * (j0 + l);
+                    g[col * m_terms + m] = s[l];
+                    g[(col + 1) * m_terms + m] = k_step[m] * c[l];
+                }
+                for l in 0..LANES {
+                    let next_s = s[l] * c1[l] + c[l] * s1[l];
+                    c[l] = c[l] * c1[l] - s[l] * s1[l];
+                    s[l] = next_s;
+                }
+            }
+        }
+        table.columns_mut(2 * first, 2 * points).gemm(
+            1.0,
+            &b,
+            &grid.columns(0, 2 * points),
+            0.0,
+        );
+    }
     ShapeTable {
         modes: n,
         blocks: nb,
