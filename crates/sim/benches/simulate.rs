@@ -1,5 +1,7 @@
 //! One 3-s baseline run at 170 km/h: mode computation and time stepping
-//! measured separately, at the thesis's M = 20 and at M = 100.
+//! measured separately, at the thesis's M = 20 and at M = 100; and the
+//! stepping alone at M = 40, 80 and 160, to show its cost growing linearly
+//! with the number of kept modes (N = M).
 
 use std::sync::Arc;
 
@@ -33,6 +35,12 @@ fn bench(c: &mut Criterion) {
                 let sys = System::from_spec(std::hint::black_box(&spec)).unwrap();
                 simulate(&sys, &RunOptions::default()).unwrap()
             })
+        });
+    }
+    for m in [40, 80, 160] {
+        let sys = System::from_spec(&baseline(m)).unwrap();
+        c.bench_function(&format!("time stepping 3 s M={m}"), |b| {
+            b.iter(|| simulate(std::hint::black_box(&sys), &RunOptions::default()).unwrap())
         });
     }
 }

@@ -13,7 +13,9 @@
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SymmetricEigen};
 use serde::Serialize;
 
-use super::geometry::Catenary;
+use std::ops::{AddAssign, SubAssign};
+
+use super::geometry::{Catenary, PointSpring};
 use crate::error::{invalid, SimError};
 use crate::spec::{ModeSelection, SagReference};
 
@@ -226,6 +228,74 @@ fn sines(m_terms: usize, length: f64, x: f64) -> Vec<f64> {
     s
 }
 
+/// Eigenvalues and orthonormal eigenvectors (columns) of the mass-scaled
+/// stiffness matrix `kt` (2M × 2M, messenger terms then contact-wire terms).
+///
+/// Point springs placed symmetrically about midspan (the usual layout: equal
+/// spans, droppers centred) do not couple the odd sine terms, symmetric about
+/// L/2, with the even ones, antisymmetric: sin(mπ(L − x)/L) = (−1)^(m+1)
+/// sin(mπx/L). Then `kt` is two blocks, and solving them apart costs a
+/// quarter of the full problem. The blocks are used when every coupling
+/// entry is below 16·M·ε of the largest entry: below the rounding error of
+/// the entries themselves (M = 20: 7·10⁻¹⁴; the baseline's couplings are
+/// 2·10⁻¹⁵). Dropping them moves eigenvalues by their square and mode
+/// shapes by their size over the relative gap to the nearest mode of the
+/// other parity.
+fn symmetric_eigen(
+    kt: DMatrix<f64>,
+    m_terms: usize,
+) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
+    symmetric_eigen_with(kt, m_terms, true)
+}
+
+/// [`symmetric_eigen`], with the split into parity blocks allowed or not.
+fn symmetric_eigen_with(
+    kt: DMatrix<f64>,
+    m_terms: usize,
+    allow_split: bool,
+) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
+    let solve = |a: DMatrix<f64>| {
+        SymmetricEigen::try_new(a, f64::EPSILON, EIGEN_MAX_ITERATIONS)
+            .ok_or_else(|| SimError::Numerical("the catenary eigenproblem did not converge".into()))
+    };
+    let n = 2 * m_terms;
+    // Index r is term m = r % M + 1 of wire r / M; parity 0 for odd m.
+    let parity = |r: usize| (r % m_terms) % 2;
+    let largest = kt.amax();
+    let mut coupling = 0.0f64;
+    for c in 0..n {
+        for r in 0..n {
+            if parity(r) != parity(c) {
+                coupling = coupling.max(kt[(r, c)].abs());
+            }
+        }
+    }
+    // The entries themselves carry rounding errors of about M·ε relative
+    // (the sines come from a recurrence): couplings below that are noise.
+    let noise = 16.0 * m_terms as f64 * f64::EPSILON * largest;
+    let decoupled = coupling <= noise && m_terms >= 2;
+    if !(decoupled && allow_split) {
+        let eig = solve(kt)?;
+        return Ok((eig.eigenvalues, eig.eigenvectors));
+    }
+    let mut values = DVector::<f64>::zeros(n);
+    let mut vectors = DMatrix::<f64>::zeros(n, n);
+    let mut col = 0;
+    for p in 0..2 {
+        let rows: Vec<usize> = (0..n).filter(|&r| parity(r) == p).collect();
+        let block = DMatrix::<f64>::from_fn(rows.len(), rows.len(), |i, j| kt[(rows[i], rows[j])]);
+        let eig = solve(block)?;
+        for j in 0..rows.len() {
+            values[col] = eig.eigenvalues[j];
+            for (i, &r) in rows.iter().enumerate() {
+                vectors[(r, col)] = eig.eigenvectors[(i, j)];
+            }
+            col += 1;
+        }
+    }
+    Ok((values, vectors))
+}
+
 /// Builds the 2M × 2M stiffness matrix of A.43 and the diagonal of the mass matrix.
 pub fn energy_matrices(cat: &Catenary) -> (DMatrix<f64>, DVector<f64>) {
     use std::f64::consts::PI;
@@ -242,25 +312,35 @@ pub fn energy_matrices(cat: &Catenary) -> (DMatrix<f64>, DVector<f64>) {
             mass[idx] = wire.density * l / 2.0;
         }
     }
-    for d in &cat.droppers {
-        let s = sines(m_terms, l, d.position);
-        for m in 0..m_terms {
-            for r in 0..m_terms {
-                let v = d.stiffness * s[m] * s[r];
-                k[(m, r)] += v;
-                k[(m_terms + m, m_terms + r)] += v;
-                k[(m, m_terms + r)] -= v;
-                k[(m_terms + m, r)] -= v;
+    // A spring k at x adds k·s sᵀ, s = sin(mπx/L), to the terms of the wires
+    // it joins: droppers couple messenger and contact wire, towers hold
+    // the messenger. Summed over the springs as one matrix product.
+    let springs = |springs: &[PointSpring]| {
+        let mut s = DMatrix::<f64>::zeros(m_terms, springs.len());
+        let mut ks = DMatrix::<f64>::zeros(m_terms, springs.len());
+        let mut c = vec![0.0; m_terms];
+        for (j, spring) in springs.iter().enumerate() {
+            let col = &mut s.as_mut_slice()[j * m_terms..(j + 1) * m_terms];
+            sin_cos_series(PI * spring.position / l, col, &mut c);
+            for (kv, sv) in ks.as_mut_slice()[j * m_terms..(j + 1) * m_terms]
+                .iter_mut()
+                .zip(col.iter())
+            {
+                *kv = spring.stiffness * sv;
             }
         }
+        ks * s.transpose()
+    };
+    let m = m_terms;
+    if !cat.droppers.is_empty() {
+        let d = springs(&cat.droppers);
+        k.view_mut((0, 0), (m, m)).add_assign(&d);
+        k.view_mut((m, m), (m, m)).add_assign(&d);
+        k.view_mut((0, m), (m, m)).sub_assign(&d);
+        k.view_mut((m, 0), (m, m)).sub_assign(&d);
     }
-    for t in &cat.towers {
-        let s = sines(m_terms, l, t.position);
-        for m in 0..m_terms {
-            for r in 0..m_terms {
-                k[(m, r)] += t.stiffness * s[m] * s[r];
-            }
-        }
+    if !cat.towers.is_empty() {
+        k.view_mut((0, 0), (m, m)).add_assign(&springs(&cat.towers));
     }
     (k, mass)
 }
@@ -279,18 +359,15 @@ impl Modes {
                 kt[(i, j)] *= inv_sqrt[i] * inv_sqrt[j];
             }
         }
-        let eig =
-            SymmetricEigen::try_new(kt, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or_else(|| {
-                SimError::Numerical("the catenary eigenproblem did not converge".into())
-            })?;
+        let (eigenvalues, eigenvectors) = symmetric_eigen(kt, m_terms)?;
         let mut order: Vec<usize> = (0..2 * m_terms).collect();
-        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-        if eig.eigenvalues.iter().any(|v| !v.is_finite()) || eig.eigenvalues[order[0]] <= 0.0 {
+        order.sort_by(|&a, &b| eigenvalues[a].total_cmp(&eigenvalues[b]));
+        if eigenvalues.iter().any(|v| !v.is_finite()) || eigenvalues[order[0]] <= 0.0 {
             return Err(SimError::Numerical(
                 "the catenary stiffness matrix is not positive definite".into(),
             ));
         }
-        let all_omega: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i].sqrt()).collect();
+        let all_omega: Vec<f64> = order.iter().map(|&i| eigenvalues[i].sqrt()).collect();
         let kept = match cat.modes {
             ModeSelection::LowerHalf => m_terms,
             ModeSelection::All => 2 * m_terms,
@@ -313,7 +390,7 @@ impl Modes {
         };
         let mut amplitudes = DMatrix::<f64>::zeros(2 * m_terms, kept);
         for (col, &i) in order.iter().take(kept).enumerate() {
-            let v = eig.eigenvectors.column(i);
+            let v = eigenvectors.column(i);
             // Sign convention: the largest contact-wire term positive.
             let mut best = 0.0f64;
             for r in 0..m_terms {
@@ -527,44 +604,59 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
     // h·(mπ/L)·cos(mπx_j/L), m = 1..M, so that the product's columns are
     // the table's rows. A chunk of grid points at a time keeps the
     // scratch small (no large temporary to allocate and page in).
+    //
+    // The angles mπx_j/L = π(m·j)/cells are multiples of π/cells, so every
+    // sine and cosine needed is an entry of one period of sin(πk/cells),
+    // itself built by symmetry from a quarter wave of `sin` calls: exact
+    // to rounding, and a look-up per value.
+    let period = 2 * cells;
+    let quarter: Vec<f64> = (0..=cells / 2)
+        .map(|i| (PI * i as f64 / cells as f64).sin())
+        .collect();
+    let wave: Vec<f64> = (0..period)
+        .map(|k| {
+            let (r, sign) = if k < cells {
+                (k, 1.0)
+            } else {
+                (k - cells, -1.0)
+            };
+            sign * quarter[r.min(cells - r)]
+        })
+        .collect();
     let k_step: Vec<f64> = (1..=m_terms)
         .map(|m| m as f64 * PI / length * step)
         .collect();
-    const CHUNK: usize = 16 * LANES;
+    const CHUNK: usize = 128;
     let mut grid = DMatrix::<f64>::zeros(m_terms, 2 * CHUNK);
     let mut table = DMatrix::<f64>::zeros(np, 2 * (cells + 1));
     for first in (0..=cells).step_by(CHUNK) {
         let points = (cells + 1 - first).min(CHUNK);
-        let g = grid.as_mut_slice();
-        // Four grid points at a time: four independent recurrences (the
-        // arithmetic of `sin_cos_series`, lane by lane) keep the processor busy.
-        for j0 in (0..points).step_by(LANES) {
-            let (mut s1, mut c1) = ([0.0; LANES], [0.0; LANES]);
-            for l in 0..LANES {
-                let j = first + j0 + l;
-                (s1[l], c1[l]) = (PI * j as f64 * step / length).sin_cos();
-            }
-            let (mut s, mut c) = (s1, c1);
-            let lanes = (points - j0).min(LANES);
-            for m in 0..m_terms {
-                for l in 0..lanes {
-                    let col = 2 * (j0 + l);
-                    g[col * m_terms + m] = s[l];
-                    g[(col + 1) * m_terms + m] = k_step[m] * c[l];
+        for (jj, col) in grid
+            .as_mut_slice()
+            .chunks_exact_mut(2 * m_terms)
+            .take(points)
+            .enumerate()
+        {
+            let j = first + jj;
+            let (sines, slopes) = col.split_at_mut(m_terms);
+            // k = m·j and m·j + cells/2 (the cosine), kept modulo the period.
+            let (mut ks, mut kc) = (j % period, (j + cells / 2) % period);
+            for ((s, d), k) in sines.iter_mut().zip(slopes.iter_mut()).zip(&k_step) {
+                *s = wave[ks];
+                *d = k * wave[kc];
+                ks += j;
+                kc += j;
+                while ks >= period {
+                    ks -= period;
                 }
-                for l in 0..LANES {
-                    let next_s = s[l] * c1[l] + c[l] * s1[l];
-                    c[l] = c[l] * c1[l] - s[l] * s1[l];
-                    s[l] = next_s;
+                while kc >= period {
+                    kc -= period;
                 }
             }
         }
-        table.columns_mut(2 * first, 2 * points).gemm(
-            1.0,
-            &b,
-            &grid.columns(0, 2 * points),
-            0.0,
-        );
+        table
+            .columns_mut(2 * first, 2 * points)
+            .gemm(1.0, &b, &grid.columns(0, 2 * points), 0.0);
     }
     ShapeTable {
         modes: n,
@@ -573,5 +665,67 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
         step,
         inv_step: 1.0 / step,
         data: table.data.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parity blocks of a symmetric layout give the full problem's
+    /// eigenvalues and (up to sign) mode shapes.
+    #[test]
+    fn parity_blocks_solve_the_full_problem() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../studies/systems/baseline.json"
+        );
+        let spec = crate::SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let cat = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
+        let m = cat.sine_terms;
+        let (k, mass) = energy_matrices(&cat);
+        let inv_sqrt = mass.map(|v| 1.0 / v.sqrt());
+        let kt = DMatrix::from_fn(2 * m, 2 * m, |i, j| k[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
+        let (split_values, split_vectors) = symmetric_eigen_with(kt.clone(), m, true).unwrap();
+        let (full_values, full_vectors) = symmetric_eigen_with(kt.clone(), m, false).unwrap();
+        // The split did happen: each eigenvector lives on one parity.
+        let one_parity = (0..2 * m).all(|c| {
+            let odd: f64 = (0..2 * m)
+                .filter(|r| (r % m).is_multiple_of(2))
+                .map(|r| split_vectors[(r, c)].abs())
+                .sum();
+            let even: f64 = (0..2 * m)
+                .filter(|r| (r % m) % 2 == 1)
+                .map(|r| split_vectors[(r, c)].abs())
+                .sum();
+            odd == 0.0 || even == 0.0
+        });
+        assert!(one_parity);
+        let sorted = |v: &DVector<f64>| {
+            let mut i: Vec<usize> = (0..v.len()).collect();
+            i.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+            i
+        };
+        let (si, fi) = (sorted(&split_values), sorted(&full_values));
+        // A backward-stable solver's eigenvalues are good to about n·ε·‖A‖,
+        // its eigenvectors to that over the gap to the next eigenvalue.
+        let tol = (2 * m) as f64 * f64::EPSILON * full_values.amax();
+        for (&a, &b) in si.iter().zip(&fi) {
+            let (x, y) = (split_values[a], full_values[b]);
+            assert!((x - y).abs() <= tol, "{x} vs {y} (tolerance {tol:e})");
+            let gap = fi
+                .iter()
+                .filter(|&&c| c != b)
+                .map(|&c| (full_values[c] - y).abs())
+                .fold(f64::INFINITY, f64::min);
+            if gap > 100.0 * tol {
+                let dot = split_vectors.column(a).dot(&full_vectors.column(b)).abs();
+                let bound = (10.0 * tol / gap).powi(2) + 1e-14;
+                assert!(
+                    1.0 - dot <= bound,
+                    "mode at {y}: |cos| = {dot}, gap {gap:e}"
+                );
+            }
+        }
     }
 }
