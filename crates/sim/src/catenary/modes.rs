@@ -183,6 +183,12 @@ pub struct Modes {
     stiffness: Cholesky<f64, Dyn>,
 }
 
+/// An `rows` × `cols` matrix of zeros (from zeroed memory: nalgebra's
+/// `zeros` fills element by element, several times slower).
+fn zeros(rows: usize, cols: usize) -> DMatrix<f64> {
+    DMatrix::from_vec(rows, cols, vec![0.0; rows * cols])
+}
+
 /// Iteration cap for the symmetric eigen-solver (it has none by default).
 const EIGEN_MAX_ITERATIONS: usize = 100_000;
 
@@ -279,7 +285,7 @@ fn symmetric_eigen_with(
         return Ok((eig.eigenvalues, eig.eigenvectors));
     }
     let mut values = DVector::<f64>::zeros(n);
-    let mut vectors = DMatrix::<f64>::zeros(n, n);
+    let mut vectors = zeros(n, n);
     let mut col = 0;
     for p in 0..2 {
         let rows: Vec<usize> = (0..n).filter(|&r| parity(r) == p).collect();
@@ -301,7 +307,7 @@ pub fn energy_matrices(cat: &Catenary) -> (DMatrix<f64>, DVector<f64>) {
     use std::f64::consts::PI;
     let m_terms = cat.sine_terms;
     let l = cat.length;
-    let mut k = DMatrix::<f64>::zeros(2 * m_terms, 2 * m_terms);
+    let mut k = zeros(2 * m_terms, 2 * m_terms);
     let mut mass = DVector::<f64>::zeros(2 * m_terms);
     for (w, wire) in [cat.messenger, cat.contact_wire].iter().enumerate() {
         for m in 1..=m_terms {
@@ -316,8 +322,8 @@ pub fn energy_matrices(cat: &Catenary) -> (DMatrix<f64>, DVector<f64>) {
     // it joins: droppers couple messenger and contact wire, towers hold
     // the messenger. Summed over the springs as one matrix product.
     let springs = |springs: &[PointSpring]| {
-        let mut s = DMatrix::<f64>::zeros(m_terms, springs.len());
-        let mut ks = DMatrix::<f64>::zeros(m_terms, springs.len());
+        let mut s = zeros(m_terms, springs.len());
+        let mut ks = zeros(m_terms, springs.len());
         let mut c = vec![0.0; m_terms];
         for (j, spring) in springs.iter().enumerate() {
             let col = &mut s.as_mut_slice()[j * m_terms..(j + 1) * m_terms];
@@ -388,7 +394,7 @@ impl Modes {
                 n
             }
         };
-        let mut amplitudes = DMatrix::<f64>::zeros(2 * m_terms, kept);
+        let mut amplitudes = zeros(2 * m_terms, kept);
         for (col, &i) in order.iter().take(kept).enumerate() {
             let v = eigenvectors.column(i);
             // Sign convention: the largest contact-wire term positive.
@@ -547,7 +553,7 @@ impl Modes {
     pub fn report(&self) -> Vec<ModeInfo> {
         let m_terms = self.catenary.sine_terms;
         let points = 16 * m_terms + 1;
-        let mut grid = DMatrix::<f64>::zeros(points + 1, m_terms);
+        let mut grid = zeros(points + 1, m_terms);
         let (mut s, mut c) = (vec![0.0; m_terms], vec![0.0; m_terms]);
         for j in 0..=points {
             sin_cos_series(
@@ -597,7 +603,7 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
     let cells = 32 * m_terms.max(4);
     let step = length / cells as f64;
     // The contact-wire amplitudes, one row per mode, padded with zero rows.
-    let mut b = DMatrix::<f64>::zeros(np, m_terms);
+    let mut b = zeros(np, m_terms);
     b.rows_mut(0, n)
         .copy_from(&amplitudes.rows(m_terms, m_terms).transpose());
     // Columns 2j and 2j + 1 of `grid`: sin(mπx_j/L) and
@@ -627,8 +633,8 @@ fn build_table(amplitudes: &DMatrix<f64>, m_terms: usize, length: f64) -> ShapeT
         .map(|m| m as f64 * PI / length * step)
         .collect();
     const CHUNK: usize = 128;
-    let mut grid = DMatrix::<f64>::zeros(m_terms, 2 * CHUNK);
-    let mut table = DMatrix::<f64>::zeros(np, 2 * (cells + 1));
+    let mut grid = zeros(m_terms, 2 * CHUNK);
+    let mut table = zeros(np, 2 * (cells + 1));
     for first in (0..=cells).step_by(CHUNK) {
         let points = (cells + 1 - first).min(CHUNK);
         for (jj, col) in grid
