@@ -1,5 +1,8 @@
-//! Prints a digest of the full histories of several systems (bits of every
-//! sample), to compare two builds of the integrator.
+//! Prints a digest of the full histories of several systems (the bits of
+//! every sample) and their ΔF, to compare two builds of the integrator:
+//! `cargo run --release -p pancat-sim --example golden > before.txt`, change
+//! the code, run it again and diff. (The digest is std's `DefaultHasher`:
+//! compare builds made with the same toolchain.)
 use pancat_sim::{simulate, RunOptions, System, SystemSpec};
 use std::hash::{DefaultHasher, Hash, Hasher};
 

@@ -1,5 +1,8 @@
-//! Runs the baseline (M from the first argument, default 20) a number of
-//! times, for profilers: `cargo run --release -p pancat-sim --example profile -- 20 100 [modes|step|whole]`.
+//! Runs the baseline a number of times, for profilers (perf, callgrind):
+//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|step|whole]`
+//! (defaults 20, 100, whole) repeats the mode computation, the time stepping
+//! or both, and prints the time per run of the fastest of 10 batches and the
+//! average.
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
 use std::sync::Arc;
 
