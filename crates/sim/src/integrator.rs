@@ -31,7 +31,7 @@
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
 
-use crate::catenary::modes::{blocks_for, dot_blocks, Block, LANES};
+use crate::catenary::table::{blocks_for, dot_blocks, Block, LANES};
 use crate::contact;
 use crate::pantograph::{Stop, PANTOGRAPH_STATES};
 use crate::system::{ContactShapes, System};

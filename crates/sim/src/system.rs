@@ -12,7 +12,7 @@
 
 use std::sync::Arc;
 
-use crate::catenary::modes::{blocks_for, dot, Block, LANES};
+use crate::catenary::table::{blocks_for, dot, Block, LANES};
 use crate::catenary::{Catenary, Modes};
 use crate::contact;
 use crate::error::{invalid, positive, SimError};

@@ -1,7 +1,10 @@
-//! The catenary: its validated geometry and its natural modes.
+//! The catenary: its validated geometry, its natural modes and their
+//! tabulated shapes.
 
 pub mod geometry;
 pub mod modes;
+pub mod table;
 
 pub use geometry::{Catenary, PointSpring, Wire};
-pub use modes::{ModeInfo, Modes, ShapeTable};
+pub use modes::{ModeInfo, Modes};
+pub use table::ShapeTable;
