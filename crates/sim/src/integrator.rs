@@ -81,7 +81,6 @@ pub struct Rk4 {
     wire: Vec<f64>,
     /// Lane-wise partial sums of the next stage's wire displacements.
     acc: Vec<Block>,
-    phi: Vec<f64>,
     contacts: Vec<Option<(f64, f64)>>,
     start: ContactShapes,
     middle: ContactShapes,
@@ -100,7 +99,6 @@ impl Rk4 {
             force: vec![0.0; p],
             wire: vec![0.0; p],
             acc: vec![[0.0; LANES]; p],
-            phi: vec![0.0; system.n_modes()],
             contacts: vec![None; p],
             start: ContactShapes::new(system),
             middle: ContactShapes::new(system),
@@ -217,7 +215,7 @@ impl Rk4 {
         self.stage(Pass::Last, h6, sys, stops, z, zd, pant_states, n_p);
         std::mem::swap(&mut self.start, &mut self.end);
         self.start_time = Some(t + dt);
-        self.update_stops(sys, t + dt, y, stops, n_p);
+        self.update_stops(sys, y, stops, n_p);
     }
 
     /// One stage's passes over the modes and the pantographs.
@@ -276,22 +274,19 @@ impl Rk4 {
     }
 
     #[inline(always)]
-    fn update_stops(
-        &mut self,
-        sys: &System,
-        t: f64,
-        y: &mut [f64],
-        stops: &mut [Stop],
-        n_p: usize,
-    ) {
+    /// The stops at the step's end, with the contact force from the shapes
+    /// already looked up there (`self.start` after the swap).
+    fn update_stops(&mut self, sys: &System, y: &mut [f64], stops: &mut [Stop], n_p: usize) {
+        let nb = self.modal.len();
         for (p, pant) in sys.pantographs[..n_p].iter().enumerate() {
-            if pant.stops.is_none() {
+            if pant.stops.is_none() || !self.start.under(p) {
                 continue;
             }
-            let Some((_, compression)) = sys.contact(p, t, y, &mut self.phi) else {
-                continue;
-            };
+            let z = y[..nb * LANES].as_chunks::<LANES>().0;
+            let y_cat = dot_blocks(self.start.blocks_of(p), z);
             let off = sys.pantograph_offset(p);
+            let compression =
+                contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
             let force = contact::contact_force(compression);
             stops[p] = pant.update_stops(&mut y[off..off + PANTOGRAPH_STATES], force, stops[p]);
         }
