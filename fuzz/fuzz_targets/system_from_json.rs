@@ -43,18 +43,8 @@ fuzz_target!(|data: &[u8]| {
     };
     if report.status == RunStatus::Completed {
         for m in &report.pantographs {
-            let values = [
-                m.delta_f,
-                m.min_force,
-                m.max_force,
-                m.mean_force,
-                m.std_force,
-                m.peak_uplift.displacement,
-                m.separations.total_time,
-                m.separations.longest,
-            ];
             assert!(
-                values.iter().all(|v| v.is_finite()),
+                m.all_finite(),
                 "completed run with a non-finite metric: {m:?}"
             );
         }

@@ -77,6 +77,32 @@ impl ContactMetrics {
     pub fn lost_contact(&self) -> bool {
         self.separations.count > 0
     }
+
+    /// Whether every number reported is finite (window, forces, peak
+    /// uplift, separation times, actuator range).
+    pub fn all_finite(&self) -> bool {
+        let s = &self.separations;
+        let u = &self.peak_uplift;
+        let (a0, a1) = self.actuator_force.unwrap_or((0.0, 0.0));
+        [
+            self.window.0,
+            self.window.1,
+            self.delta_f,
+            self.min_force,
+            self.max_force,
+            self.mean_force,
+            self.std_force,
+            u.time,
+            u.position,
+            u.displacement,
+            s.total_time,
+            s.longest,
+            a0,
+            a1,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
 }
 
 /// Running statistics of one pantograph's contact.

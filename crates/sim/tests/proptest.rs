@@ -247,25 +247,7 @@ fn valid_systems_are_rejected_cleanly_or_run_to_finite_metrics() {
                 RunStatus::Completed => {
                     prop_assert_eq!(report.steps, sys.steps);
                     for m in &report.pantographs {
-                        let values = [
-                            m.delta_f,
-                            m.min_force,
-                            m.max_force,
-                            m.mean_force,
-                            m.std_force,
-                            m.peak_uplift.time,
-                            m.peak_uplift.position,
-                            m.peak_uplift.displacement,
-                            m.separations.total_time,
-                            m.separations.longest,
-                            m.window.0,
-                            m.window.1,
-                        ];
-                        prop_assert!(
-                            values.iter().all(|v| v.is_finite()),
-                            "non-finite metric: {:?}",
-                            m
-                        );
+                        prop_assert!(m.all_finite(), "non-finite metric: {:?}", m);
                         prop_assert!(m.min_force >= 0.0 && m.min_force <= m.max_force, "{:?}", m);
                         if let Some((lo, hi)) = m.actuator_force {
                             prop_assert!(lo.is_finite() && hi.is_finite(), "{:?}", m);

@@ -401,23 +401,7 @@ fn run_outcome(sets: &[(&str, Value)]) -> pancat_sim::RunReport {
 
 fn assert_finite_metrics(r: &pancat_sim::RunReport) {
     for m in &r.pantographs {
-        let values = [
-            m.delta_f,
-            m.min_force,
-            m.max_force,
-            m.mean_force,
-            m.std_force,
-            m.peak_uplift.displacement,
-            m.peak_uplift.time,
-            m.peak_uplift.position,
-            m.separations.total_time,
-            m.separations.longest,
-        ];
-        assert!(
-            values.iter().all(|v| v.is_finite()),
-            "{:?}: {m:?}",
-            r.status
-        );
+        assert!(m.all_finite(), "{:?}: {m:?}", r.status);
     }
 }
 
