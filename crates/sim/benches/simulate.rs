@@ -1,5 +1,8 @@
 //! One 3-s baseline run at 170 km/h: mode computation and time stepping
-//! measured separately, at the thesis's M = 20 and at M = 100; and the
+//! measured separately, at the thesis's M = 20 and at M = 100 (the stepping
+//! with the path's mode shapes already evaluated, as in a search that
+//! shares them: [`pancat_sim::path`]; the path's evaluation alone as
+//! "path shapes"), the stepping at M = 400 (issue 15's figures); and the
 //! stepping alone at M = 40, 80 and 160, to show its cost growing linearly
 //! with the number of kept modes (N = M); the stepping of the
 //! three-mass pantograph of `studies/systems/three-mass.json` under the same
@@ -27,8 +30,22 @@ fn baseline(m: usize) -> SystemSpec {
 }
 
 fn bench(c: &mut Criterion) {
-    for m in [20, 100] {
+    for m in [20, 100, 400] {
         let spec = baseline(m);
+        let sys = System::from_spec(&spec).unwrap();
+        c.bench_function(&format!("path shapes 3 s M={m}"), |b| {
+            b.iter(|| {
+                // A fresh copy of the modes has an empty path cache.
+                let fresh = System::with_modes(&spec, Arc::new((*sys.modes).clone())).unwrap();
+                pancat_sim::integrator::Rk4::new(std::hint::black_box(&fresh))
+            })
+        });
+        if m == 400 {
+            c.bench_function("time stepping 3 s M=400", |b| {
+                b.iter(|| simulate(std::hint::black_box(&sys), &RunOptions::default()).unwrap())
+            });
+            continue;
+        }
         let catenary = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
         c.bench_function(&format!("modes M={m}"), |b| {
             b.iter(|| Modes::compute(std::hint::black_box(&catenary)).unwrap())

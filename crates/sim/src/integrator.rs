@@ -11,17 +11,24 @@
 //! displacement Σ φ_i z_i at its contact point, and all of a stage's modal
 //! work fits in **one pass** over the modes (four at a time, in
 //! [`Block`]s): it evaluates the stage's modal accelerations with the
-//! stage's contact forces, adds them into the RK4 sums, forms the next
-//! stage's modal state and accumulates the next stage's wire displacements.
-//! Between passes the pantographs are evaluated (a few dozen flops each).
-//! A step is five passes over the modes (one dot product to start, then one
-//! per stage) and two shape-table look-ups: O(N) per pantograph, with a
-//! small fixed cost.
+//! stage's contact forces, adds them into the step's update, forms the
+//! next stage's modal state and accumulates the next stage's wire
+//! displacements. Between passes the pantographs are evaluated (a few
+//! dozen flops each). A step is five passes over the modes (one dot product
+//! to start, then one per stage): O(N) per pantograph, with a small fixed
+//! cost.
 //!
-//! The arithmetic is that of textbook RK4 on [`System::derivatives`],
-//! operation for operation (`y + a·k` for the stages,
-//! `y + h/6·((k1 + 2(k2 + k3)) + k4)` for the update): the test
-//! `fused_steps_match_textbook_rk4` checks that the states agree bit for bit.
+//! The mode shapes at the stages' positions are not interpolated: they are
+//! the sine series evaluated exactly at the points of the run's path,
+//! before the run or a chunk at a time as it proceeds ([`crate::path`]). A
+//! step called off the run's time grid evaluates them where it is.
+//!
+//! The arithmetic is textbook RK4 on [`System::derivatives`], rearranged:
+//! the update accumulates `y + h/6·k1 + h/3·k2 + h/3·k3 + h/6·k4` stage by
+//! stage (so no k is kept), and every multiply–add is fused where the
+//! processor has FMA ([`crate::arith`]). It agrees with textbook RK4 to
+//! rounding: the test `fused_steps_match_textbook_rk4` checks 1e-12 of each
+//! state's scale over 600 steps.
 //!
 //! Discrete events are handled at step boundaries: the head–frame stops
 //! engage and release there ([`crate::pantograph::Pantograph::update_stops`]);
@@ -31,28 +38,28 @@
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
 
-use crate::catenary::table::{blocks_for, dot_blocks, Block, LANES};
+use crate::arith::MulAdd;
+use crate::catenary::basis::{blocks_for, Block, LANES};
 use crate::contact;
 use crate::pantograph::{Stop, MAX_STATES};
-use crate::system::{ContactShapes, System};
+use crate::path::{point_time, PathCursor};
+use crate::system::System;
 
 /// One pantograph's states or their derivatives (the first
 /// [`crate::Pantograph::n_states`] entries are used).
 type Pant = [f64; MAX_STATES];
 
-/// Per block of modes: the stage's modal displacements and velocities, the
-/// RK4 sum (k1, then k1 + 2(k2 + k3)) and k2, for z and ż.
+/// Per block of modes: the stage's modal displacements and velocities, and
+/// the step's update accumulated so far, for z and ż.
 #[derive(Debug, Clone, Copy, Default)]
 struct ModalScratch {
     z: Block,
     zd: Block,
-    sum_z: Block,
-    sum_zd: Block,
-    k2_z: Block,
-    k2_zd: Block,
+    acc_z: Block,
+    acc_zd: Block,
 }
 
-/// The same for one pantograph.
+/// The same for one pantograph (textbook form: few states).
 #[derive(Debug, Clone, Copy)]
 struct PantScratch {
     stage: Pant,
@@ -70,8 +77,81 @@ enum Pass {
     Last,
 }
 
-/// Scratch space for RK4 on one system. The shapes it caches belong to the
-/// system it was made for: use one `Rk4` per system.
+/// Where a stage's pantographs are: whether each is under the catenary,
+/// and the slack-dropper candidates near them.
+#[derive(Debug, Clone)]
+struct StagePoint {
+    under: Vec<bool>,
+    cands: Vec<usize>,
+    n_cands: usize,
+}
+
+impl StagePoint {
+    fn new(sys: &System) -> Self {
+        StagePoint {
+            under: vec![false; sys.pantographs.len()],
+            cands: vec![0; slack_droppers(sys)],
+            n_cands: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, sys: &System, t: f64, n_p: usize) {
+        for (p, u) in self.under[..n_p].iter_mut().enumerate() {
+            *u = sys.under_catenary(sys.position(p, t));
+        }
+        if let Some(sl) = &sys.slack {
+            let under = &self.under;
+            let xs = (0..n_p).filter(|&p| under[p]).map(|p| sys.position(p, t));
+            self.n_cands = sl.candidates(xs, &mut self.cands);
+        }
+    }
+
+    #[inline(always)]
+    fn candidates(&self) -> &[usize] {
+        &self.cands[..self.n_cands]
+    }
+}
+
+/// A stage's shapes: every pantograph's `width` blocks (the kept modes'
+/// `nb`, then with a pre-sag the static shape's block), and where it is.
+#[derive(Clone, Copy)]
+struct Shapes<'a> {
+    phi: &'a [Block],
+    width: usize,
+    nb: usize,
+    rest: bool,
+    point: &'a StagePoint,
+}
+
+impl Shapes<'_> {
+    #[inline(always)]
+    fn of(&self, p: usize) -> &[Block] {
+        &self.phi[p * self.width..p * self.width + self.nb]
+    }
+
+    #[inline(always)]
+    fn block(&self, p: usize, b: usize) -> Block {
+        self.phi[p * self.width + b]
+    }
+
+    /// The wire at pantograph `p` for the modal part `modal`.
+    #[inline(always)]
+    fn wire(&self, p: usize, modal: f64) -> f64 {
+        if self.rest {
+            modal + self.phi[(p + 1) * self.width - 1][0]
+        } else {
+            modal
+        }
+    }
+
+    #[inline(always)]
+    fn under(&self, p: usize) -> bool {
+        self.point.under[p]
+    }
+}
+
+/// Scratch space for RK4 on one system: use one `Rk4` per system.
 #[derive(Debug, Clone)]
 pub struct Rk4 {
     modal: Vec<ModalScratch>,
@@ -80,17 +160,23 @@ pub struct Rk4 {
     force: Vec<f64>,
     /// Wire displacement at each pantograph at the current stage, m.
     wire: Vec<f64>,
+    /// Static wire displacement at each pantograph at the step's start, m.
+    rest: Vec<f64>,
     /// Lane-wise partial sums of the next stage's wire displacements.
     acc: Vec<Block>,
     contacts: Vec<Option<(f64, f64)>>,
-    start: ContactShapes,
-    middle: ContactShapes,
-    end: ContactShapes,
-    /// Time at which `start` holds the shapes (the last step's end).
-    start_time: Option<f64>,
+    /// Start, middle and end of the step.
+    points: [StagePoint; 3],
+    path: PathCursor,
+    /// The step's path point (start), or `None` off the run's time grid:
+    /// then `own` holds the three points' shapes.
+    at: Option<usize>,
+    own: Vec<Block>,
+    own_sines: Vec<f64>,
+    width: usize,
     /// Slack-dropper candidates (in the order of the stage's
-    /// [`ContactShapes::candidates`]): elongation, modal force coefficient,
-    /// and the lane-wise partial sums of the next stage's elongations.
+    /// candidates): elongation, modal force coefficient, and the
+    /// lane-wise partial sums of the next stage's elongations.
     dwire: Vec<f64>,
     dforce: Vec<f64>,
     dacc: Vec<Block>,
@@ -145,31 +231,48 @@ fn slack_droppers(system: &System) -> usize {
 }
 
 /// The modal force coefficients of the slack-dropper candidates of
-/// `shapes` at elongations `dwire`.
+/// `point` at elongations `dwire`.
 #[inline(always)]
-fn dropper_stage(sys: &System, shapes: &ContactShapes, dwire: &[f64], dforce: &mut [f64]) {
+fn dropper_stage(sys: &System, point: &StagePoint, dwire: &[f64], dforce: &mut [f64]) {
     if let Some(sl) = &sys.slack {
-        for (c, &d) in shapes.candidates().iter().enumerate() {
+        for (c, &d) in point.candidates().iter().enumerate() {
             dforce[c] = sl.correction(d, dwire[c]);
         }
     }
 }
 
+/// Σ a_i b_i over blocks (lane-wise partial sums, then the lanes in a fixed order).
+#[inline(always)]
+fn dot<F: MulAdd>(a: &[Block], b: &[Block]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; LANES];
+    for i in 0..n {
+        acc = F::mul_add_block(a[i], b[i], acc);
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
 impl Rk4 {
-    /// Allocates scratch for `system`.
+    /// Allocates scratch for `system` (and takes its path's shapes from
+    /// its modes' cache, evaluating them if they are not there).
     pub fn new(system: &System) -> Self {
         let p = system.pantographs.len();
+        let width = system.modes.basis().width();
         Rk4 {
             modal: vec![ModalScratch::default(); blocks_for(system.n_modes())],
             pants: vec![PantScratch::default(); p],
             force: vec![0.0; p],
             wire: vec![0.0; p],
+            rest: vec![0.0; p],
             acc: vec![[0.0; LANES]; p],
             contacts: vec![None; p],
-            start: ContactShapes::new(system),
-            middle: ContactShapes::new(system),
-            end: ContactShapes::new(system),
-            start_time: None,
+            points: std::array::from_fn(|_| StagePoint::new(system)),
+            path: PathCursor::new(system),
+            at: None,
+            own: vec![[0.0; LANES]; 3 * p * width],
+            own_sines: vec![0.0; system.modes.basis().scratch_len()],
+            width,
             dwire: vec![0.0; slack_droppers(system)],
             dforce: vec![0.0; slack_droppers(system)],
             dacc: vec![[0.0; LANES]; slack_droppers(system)],
@@ -179,16 +282,18 @@ impl Rk4 {
     /// Advances `y` from time `t` by `dt`, with the stop states `stops`
     /// (updated at the end of the step).
     pub fn step(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
-        self.begin(sys, t, y, stops);
-        self.complete(sys, t, dt, y, stops);
+        if crate::arith::has_fma() {
+            // SAFETY: the processor has what `step_fused` is compiled for.
+            unsafe { self.step_fused(sys, t, dt, y, stops) }
+        } else {
+            self.step_with::<crate::arith::Plain>(sys, t, dt, y, stops)
+        }
     }
 
-    /// First stage of a step from (`t`, `y`): evaluates the contacts and
-    /// the pantographs' derivatives, and returns each pantograph's (wire
-    /// displacement, compression) at `t`, which the driver records as the
-    /// sample at `t` without evaluating it again. Must be followed by
-    /// [`Rk4::complete`] with the same arguments.
-    #[inline(always)]
+    /// [`Rk4::step`] in two halves: the first stage at (`t`, `y`), which
+    /// returns each pantograph's (wire displacement, compression) at `t`
+    /// (`None` off the catenary); then [`Rk4::complete`] with the same
+    /// arguments.
     pub fn begin(
         &mut self,
         sys: &System,
@@ -196,17 +301,132 @@ impl Rk4 {
         y: &[f64],
         stops: &[Stop],
     ) -> &[Option<(f64, f64)>] {
-        // With one or two pantographs of two or three masses the counts are
-        // constants in the code below, and the compiler unrolls the loops.
-        dispatch!(sys, self.force.len(), |n_p, ns| self
-            .begin_n(sys, t, y, stops, n_p, ns))
+        if crate::arith::has_fma() {
+            // SAFETY: the processor has what `begin_fused` is compiled for.
+            unsafe { self.begin_fused(sys, t, y, stops) }
+        } else {
+            let n_p = self.force.len();
+            self.begin_n::<crate::arith::Plain>(sys, t, y, stops, n_p, 0)
+        }
     }
 
-    /// [`Rk4::begin`] for the system's number of pantographs `n_p` and
-    /// their number of states `ns` (0: each its own); constants where the
-    /// caller has them.
+    /// The rest of the step begun by [`Rk4::begin`].
+    pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
+        if crate::arith::has_fma() {
+            // SAFETY: the processor has what `complete_fused` is compiled for.
+            unsafe { self.complete_fused(sys, t, dt, y, stops) }
+        } else {
+            let n_p = self.force.len();
+            self.complete_n::<crate::arith::Plain>(sys, t, dt, y, stops, n_p, 0)
+        }
+    }
+
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+    unsafe fn begin_fused(
+        &mut self,
+        sys: &System,
+        t: f64,
+        y: &[f64],
+        stops: &[Stop],
+    ) -> &[Option<(f64, f64)>] {
+        let n_p = self.force.len();
+        self.begin_n::<crate::arith::Fused>(sys, t, y, stops, n_p, 0)
+    }
+
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+    unsafe fn complete_fused(
+        &mut self,
+        sys: &System,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+        stops: &mut [Stop],
+    ) {
+        let n_p = self.force.len();
+        self.complete_n::<crate::arith::Fused>(sys, t, dt, y, stops, n_p, 0)
+    }
+
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+    unsafe fn step_fused(
+        &mut self,
+        sys: &System,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+        stops: &mut [Stop],
+    ) {
+        self.step_with::<crate::arith::Fused>(sys, t, dt, y, stops)
+    }
+
     #[inline(always)]
-    pub(crate) fn begin_n(
+    fn step_with<F: MulAdd>(
+        &mut self,
+        sys: &System,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+        stops: &mut [Stop],
+    ) {
+        dispatch!(sys, self.force.len(), |n_p, ns| {
+            self.begin_n::<F>(sys, t, y, stops, n_p, ns);
+            self.complete_n::<F>(sys, t, dt, y, stops, n_p, ns);
+        })
+    }
+
+    /// The static wire displacement at pantograph `p` at the last
+    /// [`Rk4::begin_n`]'s time (0 without a pre-sag), m.
+    #[inline(always)]
+    pub fn rest(&self, p: usize) -> f64 {
+        self.rest[p]
+    }
+
+    /// The path point of time `t` with the system's time step, if `t` is
+    /// on the run's grid (k·h, exactly as the driver computes it).
+    #[inline(always)]
+    fn grid_point(sys: &System, t: f64) -> Option<usize> {
+        let h = sys.time_step;
+        let k = (t / h).round();
+        (k >= 0.0 && k as usize <= sys.steps && k * h == t).then(|| 2 * k as usize)
+    }
+
+    /// The shapes of stage point `i` (0 start, 1 middle, 2 end) of this step.
+    #[inline(always)]
+    fn phi<'a>(
+        path: &'a [Block],
+        own: &'a [Block],
+        at: Option<usize>,
+        stride: usize,
+        i: usize,
+    ) -> &'a [Block] {
+        match at {
+            Some(_) => &path[i * stride..(i + 1) * stride],
+            None => &own[i * stride..(i + 1) * stride],
+        }
+    }
+
+    /// Evaluates the shapes of stage point `i` at time `t` into `own`.
+    #[inline(always)]
+    fn own_point<F: MulAdd>(&mut self, sys: &System, i: usize, t: f64, n_p: usize) {
+        let w = self.width;
+        let basis = sys.modes.basis();
+        let l = sys.modes.catenary.length;
+        for p in 0..n_p {
+            let x = sys.position(p, t).clamp(0.0, l);
+            let o = (i * n_p + p) * w;
+            basis.eval_group::<F>(&[x], &mut self.own_sines, &mut self.own[o..o + w]);
+        }
+    }
+
+    /// First stage of a step from (`t`, `y`): evaluates the contacts and
+    /// the pantographs' derivatives, and returns each pantograph's (wire
+    /// displacement, compression) at `t`, which the driver records as the
+    /// sample at `t` without evaluating it again. Must be followed by
+    /// [`Rk4::complete_n`] with the same arguments. `n_p` and `ns`: the
+    /// system's number of pantographs and their number of states (0: each
+    /// its own), constants where the caller has them.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn begin_n<F: MulAdd>(
         &mut self,
         sys: &System,
         t: f64,
@@ -215,23 +435,40 @@ impl Rk4 {
         n_p: usize,
         ns: usize,
     ) -> &[Option<(f64, f64)>] {
-        // The previous step's last stage looked the shapes up at this time already.
-        let cached = self
-            .start_time
-            .is_some_and(|s| (s - t).abs() <= 1e-12 * t.abs().max(1.0));
-        if !cached {
-            self.start.fill_n(sys, t, n_p);
+        self.at = Self::grid_point(sys, t).filter(|_| self.path.fits(sys));
+        if self.at.is_none() {
+            self.own_point::<F>(sys, 0, t, n_p);
         }
+        self.points[0].set(sys, t, n_p);
+        let stride = self.path.stride();
+        let path = match self.at {
+            Some(j) => self.path.step_points::<F>(sys, j).unwrap_or(&[]),
+            None => &[],
+        };
+        let shapes = Shapes {
+            phi: Self::phi(
+                path,
+                &self.own,
+                self.at.filter(|_| !path.is_empty()),
+                stride,
+                0,
+            ),
+            width: self.width,
+            nb: self.modal.len(),
+            rest: sys.modes.has_static_profile(),
+            point: &self.points[0],
+        };
         let nb = self.modal.len();
         let z = &y[..nb * LANES].as_chunks::<LANES>().0;
         for (p, wire) in self.wire[..n_p].iter_mut().enumerate() {
-            *wire = dot_blocks(self.start.blocks_of(p), z);
+            *wire = dot::<F>(shapes.of(p), z);
+            self.rest[p] = shapes.wire(p, 0.0);
         }
         if let Some(sl) = &sys.slack {
-            for (c, &d) in self.start.candidates().iter().enumerate() {
-                self.dwire[c] = dot_blocks(sl.psi_of(d), z);
+            for (c, &d) in shapes.point.candidates().iter().enumerate() {
+                self.dwire[c] = dot::<F>(sl.psi_of(d), z);
             }
-            dropper_stage(sys, &self.start, &self.dwire, &mut self.dforce);
+            dropper_stage(sys, shapes.point, &self.dwire, &mut self.dforce);
         }
         let off = sys.pantograph_offset(0);
         for (p, scratch) in self.pants[..n_p].iter_mut().enumerate() {
@@ -241,7 +478,7 @@ impl Rk4 {
         pantograph_stage(
             sys,
             stops,
-            &self.start,
+            &shapes,
             &self.wire,
             &mut self.pants,
             &mut self.force,
@@ -254,16 +491,9 @@ impl Rk4 {
 
     /// The rest of the step: the stage-1 modal pass, the other three
     /// stages and the update of `y` to `t + dt`.
-    #[inline(always)]
-    pub fn complete(&mut self, sys: &System, t: f64, dt: f64, y: &mut [f64], stops: &mut [Stop]) {
-        dispatch!(sys, self.force.len(), |n_p, ns| self
-            .complete_n(sys, t, dt, y, stops, n_p, ns))
-    }
-
-    /// [`Rk4::complete`] for `n_p` pantographs of `ns` states (see [`Rk4::begin_n`]).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(crate) fn complete_n(
+    pub(crate) fn complete_n<F: MulAdd>(
         &mut self,
         sys: &System,
         t: f64,
@@ -273,101 +503,166 @@ impl Rk4 {
         n_p: usize,
         ns: usize,
     ) {
-        let h2 = 0.5 * dt;
-        let h6 = dt / 6.0;
-        self.middle.fill_n(sys, t + h2, n_p);
-        self.end.fill_n(sys, t + dt, n_p);
+        if self.at.is_some() && dt != sys.time_step {
+            // Not the run's step: the start's shapes were the path's, the
+            // others are evaluated where they are.
+            self.at = None;
+            self.own_point::<F>(sys, 0, t, n_p);
+        }
+        let (t_mid, t_end) = match self.at {
+            Some(j) => (point_time(j + 1, dt), point_time(j + 2, dt)),
+            None => (t + 0.5 * dt, t + dt),
+        };
+        if self.at.is_none() {
+            self.own_point::<F>(sys, 1, t_mid, n_p);
+            self.own_point::<F>(sys, 2, t_end, n_p);
+        }
+        self.points[1].set(sys, t_mid, n_p);
+        self.points[2].set(sys, t_end, n_p);
         let nb = self.modal.len();
-        let (modal, pant_states) = y.split_at_mut(sys.pantograph_offset(0));
-        let (z, zd) = modal.split_at_mut(nb * LANES);
-        let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
-        // Written out stage by stage so that each pass is compiled for its stage.
-        let k = (n_p, ns);
-        self.stage(Pass::First, h2, sys, stops, z, zd, pant_states, k);
-        self.stage(Pass::Second, h2, sys, stops, z, zd, pant_states, k);
-        self.stage(Pass::Third, dt, sys, stops, z, zd, pant_states, k);
-        self.stage(Pass::Last, h6, sys, stops, z, zd, pant_states, k);
-        std::mem::swap(&mut self.start, &mut self.end);
-        self.start_time = Some(t + dt);
-        self.update_stops(sys, y, stops, n_p);
-    }
-
-    /// One stage's passes over the modes and the pantographs.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn stage(
-        &mut self,
-        pass: Pass,
-        a: f64,
-        sys: &System,
-        stops: &[Stop],
-        z: &mut [Block],
-        zd: &mut [Block],
-        pant_states: &mut [f64],
-        (n_p, ns): (usize, usize),
-    ) {
-        let (shapes, next) = match pass {
-            Pass::First => (&self.start, &self.middle),
-            Pass::Second => (&self.middle, &self.middle),
-            Pass::Third => (&self.middle, &self.end),
-            Pass::Last => (&self.end, &self.end),
+        let stride = self.path.stride();
+        let at = self.at;
+        let path = match at {
+            Some(j) => self.path.step_points::<F>(sys, j).unwrap_or(&[]),
+            None => &[],
         };
-        let args = ModalPass {
-            pass,
-            a,
-            sys,
-            z,
-            zd,
-            scratch: &mut self.modal,
-            force: &self.force,
-            dforce: &self.dforce,
-            shapes,
-            next,
-        };
-        // With one or two pantographs, the partial sums are locals, which
-        // the compiler keeps in registers.
-        let mut local = [[0.0; LANES]; 2];
-        let acc = if n_p <= 2 {
-            &mut local[..n_p]
-        } else {
-            &mut self.acc[..n_p]
-        };
-        modal_pass(args, acc, &mut self.wire, &mut self.dacc, &mut self.dwire);
-        pantograph_rk(pass, a, sys, pant_states, &mut self.pants, n_p, ns);
-        if pass != Pass::Last {
-            dropper_stage(sys, next, &self.dwire, &mut self.dforce);
-            pantograph_stage(
+        let rest = sys.modes.has_static_profile();
+        let (own, points, width) = (&self.own, &self.points, self.width);
+        let shapes: [Shapes; 3] = std::array::from_fn(|i| Shapes {
+            phi: Self::phi(path, own, at, stride, i),
+            width,
+            nb,
+            rest,
+            point: &points[i],
+        });
+        {
+            let (modal, pant_states) = y.split_at_mut(sys.pantograph_offset(0));
+            let (z, zd) = modal.split_at_mut(nb * LANES);
+            let mut st = StageArgs {
                 sys,
                 stops,
-                next,
-                &self.wire,
-                &mut self.pants,
-                &mut self.force,
-                None,
+                z: z.as_chunks_mut::<LANES>().0,
+                zd: zd.as_chunks_mut::<LANES>().0,
+                pant_states,
+                modal: &mut self.modal,
+                pants: &mut self.pants,
+                force: &mut self.force,
+                wire: &mut self.wire,
+                acc: &mut self.acc,
+                dwire: &mut self.dwire,
+                dforce: &mut self.dforce,
+                dacc: &mut self.dacc,
+                h: dt,
                 n_p,
                 ns,
+            };
+            // Written out stage by stage so that each pass is compiled for its stage.
+            stage::<F>(Pass::First, &mut st, &shapes[0], &shapes[1]);
+            stage::<F>(Pass::Second, &mut st, &shapes[1], &shapes[1]);
+            stage::<F>(Pass::Third, &mut st, &shapes[1], &shapes[2]);
+            stage::<F>(Pass::Last, &mut st, &shapes[2], &shapes[2]);
+        }
+        update_stops::<F>(sys, y, stops, &shapes[2], n_p);
+    }
+}
+
+/// What a stage works on: the state (modal part in blocks, the
+/// pantographs' states) and the integrator's scratch.
+struct StageArgs<'a> {
+    sys: &'a System,
+    stops: &'a [Stop],
+    z: &'a mut [Block],
+    zd: &'a mut [Block],
+    pant_states: &'a mut [f64],
+    modal: &'a mut [ModalScratch],
+    pants: &'a mut [PantScratch],
+    force: &'a mut [f64],
+    wire: &'a mut [f64],
+    acc: &'a mut [Block],
+    dwire: &'a mut [f64],
+    dforce: &'a mut [f64],
+    dacc: &'a mut [Block],
+    /// The step, s.
+    h: f64,
+    n_p: usize,
+    ns: usize,
+}
+
+/// One stage's passes over the modes and the pantographs: `shapes` are
+/// this stage's, `next` the next stage's.
+#[inline(always)]
+fn stage<F: MulAdd>(pass: Pass, st: &mut StageArgs, shapes: &Shapes, next: &Shapes) {
+    let h = st.h;
+    // The next stage's step (pantographs' textbook form), or h/6 last.
+    let a = match pass {
+        Pass::First | Pass::Second => 0.5 * h,
+        Pass::Third => h,
+        Pass::Last => h / 6.0,
+    };
+    let n_p = st.n_p;
+    // One or two pantographs and no slack droppers (the thesis's systems and
+    // most searches): a pass compiled for that count, with each
+    // pantograph's shapes as slices of exactly the modes' blocks.
+    let fast = st.sys.slack.is_none();
+    match n_p {
+        1 if fast => modal_pass_fast::<F, 1>(pass, st, shapes, next),
+        2 if fast => modal_pass_fast::<F, 2>(pass, st, shapes, next),
+        _ => {
+            let mut local = [[0.0; LANES]; 2];
+            let acc = if n_p <= 2 {
+                &mut local[..n_p]
+            } else {
+                &mut st.acc[..n_p]
+            };
+            modal_pass::<F>(
+                pass,
+                st.sys,
+                st.z,
+                st.zd,
+                st.modal,
+                &st.force[..n_p],
+                st.dforce,
+                shapes,
+                next,
+                st.h,
+                acc,
+                st.wire,
+                st.dacc,
+                st.dwire,
             );
         }
     }
+    pantograph_rk(pass, a, st.sys, st.pant_states, st.pants, n_p, st.ns);
+    if pass != Pass::Last {
+        dropper_stage(st.sys, next.point, st.dwire, st.dforce);
+        pantograph_stage(
+            st.sys, st.stops, next, st.wire, st.pants, st.force, None, n_p, st.ns,
+        );
+    }
+}
 
-    #[inline(always)]
-    /// The stops at the step's end, with the contact force from the shapes
-    /// already looked up there (`self.start` after the swap).
-    fn update_stops(&mut self, sys: &System, y: &mut [f64], stops: &mut [Stop], n_p: usize) {
-        let nb = self.modal.len();
-        for (p, pant) in sys.pantographs[..n_p].iter().enumerate() {
-            if pant.stops.is_none() || !self.start.under(p) {
-                continue;
-            }
-            let z = y[..nb * LANES].as_chunks::<LANES>().0;
-            let y_cat = self.start.wire(p, dot_blocks(self.start.blocks_of(p), z));
-            let off = sys.pantograph_offset(p);
-            let compression =
-                contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
-            let force = contact::contact_force(compression);
-            let end = off + pant.n_states();
-            stops[p] = pant.update_stops(&mut y[off..end], force, stops[p]);
+/// The stops at the step's end, with the contact force from the end's shapes.
+#[inline(always)]
+fn update_stops<F: MulAdd>(
+    sys: &System,
+    y: &mut [f64],
+    stops: &mut [Stop],
+    end: &Shapes,
+    n_p: usize,
+) {
+    let nb = end.nb;
+    for (p, pant) in sys.pantographs[..n_p].iter().enumerate() {
+        if pant.stops.is_none() || !end.under(p) {
+            continue;
         }
+        let z = y[..nb * LANES].as_chunks::<LANES>().0;
+        let y_cat = end.wire(p, dot::<F>(end.of(p), z));
+        let off = sys.pantograph_offset(p);
+        let compression =
+            contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
+        let force = contact::contact_force(compression);
+        let e = off + pant.n_states();
+        stops[p] = pant.update_stops(&mut y[off..e], force, stops[p]);
     }
 }
 
@@ -381,7 +676,7 @@ impl Rk4 {
 fn pantograph_stage(
     sys: &System,
     stops: &[Stop],
-    shapes: &ContactShapes,
+    shapes: &Shapes,
     wire: &[f64],
     scratch: &mut [PantScratch],
     force: &mut [f64],
@@ -473,51 +768,32 @@ fn pantograph_rk(
     }
 }
 
-/// What one pass over the modes works on.
-struct ModalPass<'a> {
-    pass: Pass,
-    /// The next stage's step (h/2, h/2, h), or h/6 in the last pass.
-    a: f64,
-    sys: &'a System,
-    z: &'a mut [Block],
-    zd: &'a mut [Block],
-    scratch: &'a mut [ModalScratch],
-    /// Contact forces of this stage, N.
-    force: &'a [f64],
-    /// Slack droppers' force coefficients of this stage (`shapes`'
-    /// candidates), N.
-    dforce: &'a [f64],
-    /// Shapes at this stage's and at the next stage's positions.
-    shapes: &'a ContactShapes,
-    next: &'a ContactShapes,
-}
-
-/// One stage's pass over the modes (see the module docs). `acc` holds one
-/// lane-wise partial sum per pantograph; the next stage's wire
-/// displacements are written into `wires`, and the next stage's slack
-/// dropper candidates' elongations into `dwires` (partial sums in `dacc`).
+/// One stage's pass over the modes (see the module docs): the stage's
+/// modal accelerations with this stage's contact forces `force` and
+/// slack-dropper coefficients `dforce` (on `shapes`' candidates), their
+/// share of the update, the next stage's modal state and its wire
+/// displacements at `next` (into `wires`; lane-wise partial sums in `acc`)
+/// and slack-dropper elongations (into `dwires`, sums in `dacc`).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn modal_pass(
-    args: ModalPass,
+fn modal_pass<F: MulAdd>(
+    pass: Pass,
+    sys: &System,
+    z: &mut [Block],
+    zd: &mut [Block],
+    scratch: &mut [ModalScratch],
+    force: &[f64],
+    dforce: &[f64],
+    shapes: &Shapes,
+    next: &Shapes,
+    h: f64,
     acc: &mut [Block],
     wires: &mut [f64],
     dacc: &mut [Block],
     dwires: &mut [f64],
 ) {
-    let ModalPass {
-        pass,
-        a,
-        sys,
-        z,
-        zd,
-        scratch,
-        force,
-        dforce,
-        shapes,
-        next,
-    } = args;
     let slack = sys.slack.as_ref();
-    let (cands, next_cands) = (shapes.candidates(), next.candidates());
+    let (cands, next_cands) = (shapes.point.candidates(), next.point.candidates());
     let dacc = &mut dacc[..next_cands.len()];
     dacc.fill([0.0; LANES]);
     let n_p = acc.len();
@@ -530,6 +806,13 @@ fn modal_pass(
     let (z, zd) = (&mut z[..nb], &mut zd[..nb]);
     let force = &force[..n_p];
     acc.fill([0.0; LANES]);
+    // The update's weight of this stage's k, and the next stage's step.
+    let (w, a) = match pass {
+        Pass::First => (h / 6.0, 0.5 * h),
+        Pass::Second => (h / 3.0, 0.5 * h),
+        Pass::Third => (h / 3.0, h),
+        Pass::Last => (h / 6.0, 0.0),
+    };
     for b in 0..nb {
         // Everything is read into locals first and written back last, so
         // that the compiler sees no aliasing and keeps each block in one
@@ -540,43 +823,37 @@ fn modal_pass(
             _ => (m.z, m.zd),
         };
         // The stage's modal accelerations: q − ω²z − 2ζωż + Σ F_p φ_p.
-        let mut accel = sub(sub(q[b], mul(k[b], zs)), mul(c[b], zds));
+        let mut accel = F::mul_add_block(neg(k[b]), zs, q[b]);
+        accel = F::mul_add_block(neg(c[b]), zds, accel);
         for (p, &f) in force.iter().enumerate() {
-            accel = add(accel, scale(f, shapes.blocks()[p * nb + b]));
+            accel = F::scale_add(f, shapes.block(p, b), accel);
         }
         if let Some(sl) = slack {
-            for (c, &d) in cands.iter().enumerate() {
-                accel = add(accel, scale(dforce[c], sl.psi[d * nb + b]));
+            for (ci, &d) in cands.iter().enumerate() {
+                accel = F::scale_add(dforce[ci], sl.psi[d * nb + b], accel);
             }
         }
         // k for z is the stage velocity, k for ż the acceleration.
-        match pass {
-            Pass::First => {
-                m.sum_z = zds;
-                m.sum_zd = accel;
-            }
-            Pass::Second => {
-                m.k2_z = zds;
-                m.k2_zd = accel;
-            }
-            Pass::Third => {
-                m.sum_z = add(m.sum_z, scale(2.0, add(m.k2_z, zds)));
-                m.sum_zd = add(m.sum_zd, scale(2.0, add(m.k2_zd, accel)));
-            }
-            Pass::Last => {
-                z[b] = add(zb, scale(a, add(m.sum_z, zds)));
-                zd[b] = add(zdb, scale(a, add(m.sum_zd, accel)));
-            }
-        }
-        if pass != Pass::Last {
-            m.z = add(zb, scale(a, zds));
-            m.zd = add(zdb, scale(a, accel));
+        let (base_z, base_zd) = match pass {
+            Pass::First => (zb, zdb),
+            _ => (m.acc_z, m.acc_zd),
+        };
+        let acc_z = F::scale_add(w, zds, base_z);
+        let acc_zd = F::scale_add(w, accel, base_zd);
+        if pass == Pass::Last {
+            z[b] = acc_z;
+            zd[b] = acc_zd;
+        } else {
+            m.acc_z = acc_z;
+            m.acc_zd = acc_zd;
+            m.z = F::scale_add(a, zds, zb);
+            m.zd = F::scale_add(a, accel, zdb);
             for (p, acc) in acc.iter_mut().enumerate() {
-                *acc = add(*acc, mul(next.blocks()[p * nb + b], m.z));
+                *acc = F::mul_add_block(next.block(p, b), m.z, *acc);
             }
             if let Some(sl) = slack {
-                for (c, &d) in next_cands.iter().enumerate() {
-                    dacc[c] = add(dacc[c], mul(sl.psi[d * nb + b], m.z));
+                for (ci, &d) in next_cands.iter().enumerate() {
+                    dacc[ci] = F::mul_add_block(sl.psi[d * nb + b], m.z, dacc[ci]);
                 }
             }
             scratch[b] = m;
@@ -592,22 +869,73 @@ fn modal_pass(
     }
 }
 
+/// [`modal_pass`] for `NP` pantographs and no slack droppers.
 #[inline(always)]
-fn add(a: Block, b: Block) -> Block {
-    std::array::from_fn(|l| a[l] + b[l])
+fn modal_pass_fast<F: MulAdd, const NP: usize>(
+    pass: Pass,
+    st: &mut StageArgs,
+    shapes: &Shapes,
+    next: &Shapes,
+) {
+    let nb = st.modal.len();
+    let sys = st.sys;
+    let (q, k, c) = (
+        &sys.sag_force[..nb],
+        &sys.stiffness[..nb],
+        &sys.damping[..nb],
+    );
+    let (z, zd, scratch) = (&mut st.z[..nb], &mut st.zd[..nb], &mut st.modal[..nb]);
+    let force: [f64; NP] = std::array::from_fn(|p| st.force[p]);
+    let cur: [&[Block]; NP] = std::array::from_fn(|p| &shapes.of(p)[..nb]);
+    let nxt: [&[Block]; NP] = std::array::from_fn(|p| &next.of(p)[..nb]);
+    let h = st.h;
+    let (w, a) = match pass {
+        Pass::First => (h / 6.0, 0.5 * h),
+        Pass::Second => (h / 3.0, 0.5 * h),
+        Pass::Third => (h / 3.0, h),
+        Pass::Last => (h / 6.0, 0.0),
+    };
+    let mut acc = [[0.0; LANES]; NP];
+    for b in 0..nb {
+        let (zb, zdb, mut m) = (z[b], zd[b], scratch[b]);
+        let (zs, zds) = match pass {
+            Pass::First => (zb, zdb),
+            _ => (m.z, m.zd),
+        };
+        let mut accel = F::mul_add_block(neg(k[b]), zs, q[b]);
+        accel = F::mul_add_block(neg(c[b]), zds, accel);
+        for p in 0..NP {
+            accel = F::scale_add(force[p], cur[p][b], accel);
+        }
+        let (base_z, base_zd) = match pass {
+            Pass::First => (zb, zdb),
+            _ => (m.acc_z, m.acc_zd),
+        };
+        let acc_z = F::scale_add(w, zds, base_z);
+        let acc_zd = F::scale_add(w, accel, base_zd);
+        if pass == Pass::Last {
+            z[b] = acc_z;
+            zd[b] = acc_zd;
+        } else {
+            m.acc_z = acc_z;
+            m.acc_zd = acc_zd;
+            m.z = F::scale_add(a, zds, zb);
+            m.zd = F::scale_add(a, accel, zdb);
+            for p in 0..NP {
+                acc[p] = F::mul_add_block(nxt[p][b], m.z, acc[p]);
+            }
+            scratch[b] = m;
+        }
+    }
+    if pass != Pass::Last {
+        for p in 0..NP {
+            let a = acc[p];
+            st.wire[p] = (a[0] + a[1]) + (a[2] + a[3]);
+        }
+    }
 }
 
 #[inline(always)]
-fn sub(a: Block, b: Block) -> Block {
-    std::array::from_fn(|l| a[l] - b[l])
-}
-
-#[inline(always)]
-fn mul(a: Block, b: Block) -> Block {
-    std::array::from_fn(|l| a[l] * b[l])
-}
-
-#[inline(always)]
-fn scale(s: f64, a: Block) -> Block {
-    std::array::from_fn(|l| s * a[l])
+fn neg(a: Block) -> Block {
+    std::array::from_fn(|l| -a[l])
 }

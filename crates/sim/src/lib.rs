@@ -46,6 +46,7 @@
 //! # Ok::<(), pancat_sim::SimError>(())
 //! ```
 
+pub mod arith;
 pub mod catenary;
 pub mod contact;
 pub mod error;
@@ -54,6 +55,7 @@ pub mod integrator;
 pub mod linear;
 pub mod metrics;
 pub mod pantograph;
+pub mod path;
 pub mod revision;
 pub mod run;
 pub mod shapes;

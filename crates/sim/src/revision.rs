@@ -11,9 +11,13 @@
 //! then says which numbers moved (and `results/` is regenerated).
 
 /// The revision of the model's numbers (see the module docs).
-pub const MODEL_REVISION: u32 = 1;
+pub const MODEL_REVISION: u32 = 2;
 
 /// Every revision with the digest of its histories, oldest first; the last
 /// entry is the current model ([`MODEL_REVISION`]). Digests are those of
-/// an x86-64 Linux build (the test says how to refresh them).
-pub const MODEL_DIGESTS: &[(u32, u64)] = &[(1, 0xbb43_c968_9f66_7859)];
+/// an x86-64 Linux build on a processor with FMA (the test says how to
+/// refresh them; it is skipped on processors without FMA, whose fused
+/// multiply–adds round differently: [`crate::arith`]). Revision 2: exact
+/// mode shapes along the path instead of interpolated ones, fused
+/// multiply–adds, the RK4 update accumulated stage by stage (issue 15).
+pub const MODEL_DIGESTS: &[(u32, u64)] = &[(1, 0xbb43_c968_9f66_7859), (2, 0x4244_1f15_3e4e_01ea)];

@@ -178,35 +178,37 @@ fn non_finite_name(sys: &System, i: usize) -> String {
 
 /// Runs `sys` with the recording options `opts`.
 ///
-/// On x86-64 processors with AVX2 the same code runs compiled for AVX2
-/// (wider vectors; no fused multiply–add, so the results are bit for bit
-/// those of the portable build).
+/// On processors with FMA (x86-64 with AVX2 and FMA, aarch64) the same
+/// code runs compiled for them, with fused multiply–adds
+/// ([`crate::arith`]): results equal the portable build's to rounding, and
+/// are bit for bit reproducible on machines of one kind.
 pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor supports AVX2, checked just above.
-        return unsafe { simulate_avx2(sys, opts) };
+    if crate::arith::has_fma() {
+        // SAFETY: the processor has what `simulate_fused` is compiled for.
+        return unsafe { simulate_fused(sys, opts) };
     }
-    simulate_impl(sys, opts)
+    simulate_impl::<crate::arith::Plain>(sys, opts)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn simulate_avx2(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
-    simulate_impl(sys, opts)
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+unsafe fn simulate_fused(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+    simulate_impl::<crate::arith::Fused>(sys, opts)
 }
 
 #[inline(always)]
-fn simulate_impl(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+fn simulate_impl<F: crate::arith::MulAdd>(
+    sys: &System,
+    opts: &RunOptions,
+) -> Result<RunReport, SimError> {
     // With one or two pantographs of two or three masses the counts are
     // constants in the loop, and the compiler unrolls the loops over them.
-    dispatch!(sys, sys.pantographs.len(), |n_p, ns| simulate_n(
+    dispatch!(sys, sys.pantographs.len(), |n_p, ns| simulate_n::<F>(
         sys, opts, n_p, ns
     ))
 }
 
 #[inline(always)]
-fn simulate_n(
+fn simulate_n<F: crate::arith::MulAdd>(
     sys: &System,
     opts: &RunOptions,
     n_p: usize,
@@ -262,26 +264,31 @@ fn simulate_n(
     for k in 0..=steps {
         let t = k as f64 * dt;
         // The sample at t: from the step's first stage, or (last sample) computed here.
-        let contacts: &[Option<(f64, f64)>] = if k < steps {
-            &rk4.begin_n(sys, t, &y, &stops, n_p, ns)[..n_p]
+        if k < steps {
+            last_contacts.copy_from_slice(&rk4.begin_n::<F>(sys, t, &y, &stops, n_p, ns)[..n_p]);
         } else {
             for (p, c) in last_contacts.iter_mut().enumerate() {
                 *c = sys.contact(p, t, &y, &mut phi);
             }
-            &last_contacts
-        };
+        }
+        let contacts: &[Option<(f64, f64)>] = &last_contacts;
         // A contact force or wire displacement past any representable physics
         // means the run has diverged: stop before the sample spoils the metrics
         // (their sums of squares must stay finite).
         if let Some(p) = contacts.iter().position(|c| {
             c.is_some_and(|(y, f)| !(f.abs() <= DIVERGENCE_LIMIT && y.abs() <= DIVERGENCE_LIMIT))
         }) {
-            status = RunStatus::NonFinite {
-                time: t,
-                quantity: format!(
-                    "pantographs[{p}].contact_force (diverged past {DIVERGENCE_LIMIT:e})"
-                ),
+            let quantity = match y.iter().position(|v| !v.is_finite()) {
+                Some(i) => {
+                    // As if found at the end of the step that made it.
+                    reached = k;
+                    non_finite_name(sys, i)
+                }
+                None => {
+                    format!("pantographs[{p}].contact_force (diverged past {DIVERGENCE_LIMIT:e})")
+                }
             };
+            status = RunStatus::NonFinite { time: t, quantity };
             break;
         }
         let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
@@ -293,7 +300,12 @@ fn simulate_n(
             let actuator = sys.pantographs[p].actuator_force(s);
             let x = sys.position(p, t);
             // Uplift from the static shape (0 but with a pre-sag).
-            let uplift = y_cat - sys.modes.static_profile(x);
+            let rest = if k < steps {
+                rk4.rest(p)
+            } else {
+                sys.modes.static_profile(x)
+            };
+            let uplift = y_cat - rest;
             monitor.observe(t, x, uplift, compression, actuator);
             if let Some(r) = recorder.as_mut() {
                 r.observe(p, t, x, compression);
@@ -324,18 +336,25 @@ fn simulate_n(
         if k == steps {
             break;
         }
-        rk4.complete_n(sys, t, dt, &mut y, &mut stops, n_p, ns);
-        if !all_finite(&y) {
-            let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            status = RunStatus::NonFinite {
-                time: t + dt,
-                quantity: non_finite_name(sys, i),
-            };
-            reached = k + 1;
-            break;
-        }
-        if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
-            flush_decayed(&mut y);
+        rk4.complete_n::<F>(sys, t, dt, &mut y, &mut stops, n_p, ns);
+        // The outputs (the next step's contacts) are checked at the next
+        // step's start; the whole state every FLUSH_EVERY steps and at the
+        // end (a non-finite value the contacts do not see yet: a mode
+        // without amplitude at the pantographs, a pantograph off the
+        // catenary).
+        if k % FLUSH_EVERY == FLUSH_EVERY - 1 || k + 1 == steps {
+            if !all_finite(&y) {
+                let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                status = RunStatus::NonFinite {
+                    time: t + dt,
+                    quantity: non_finite_name(sys, i),
+                };
+                reached = k + 1;
+                break;
+            }
+            if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
+                flush_decayed(&mut y);
+            }
         }
     }
     let mut pantographs: Vec<ContactMetrics> =
@@ -431,10 +450,12 @@ pub fn convergence(spec: &SystemSpec) -> Result<ConvergenceReport, SimError> {
 mod tests {
     use super::*;
 
-    /// The AVX2 build of the loop (where the processor has it) gives the same
-    /// bits as the portable one: no fused multiply–add, no reordered sums.
+    /// The fused build of the loop (where the processor has FMA) and the
+    /// portable one agree to rounding: every history column to 1e-10 of its
+    /// largest magnitude, ΔF to 1e-10 relative (they differ in the last bits:
+    /// one rounding per multiply–add instead of two).
     #[test]
-    fn vectorised_and_portable_loops_agree_bit_for_bit() {
+    fn fused_and_portable_loops_agree_to_rounding() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../studies/systems/baseline.json"
@@ -447,16 +468,28 @@ mod tests {
             ..Default::default()
         };
         let fast = simulate(&sys, &opts).unwrap();
-        let portable = simulate_impl(&sys, &opts).unwrap();
-        let bits = |r: &RunReport| -> Vec<u64> {
+        let portable = simulate_impl::<crate::arith::Plain>(&sys, &opts).unwrap();
+        let columns = |r: &RunReport| -> Vec<Vec<f64>> {
             let h = r.history.as_ref().unwrap();
-            h.samples
-                .iter()
-                .flat_map(|s| [s.y_cat, s.y_head, s.y_frame, s.f_contact])
-                .map(f64::to_bits)
+            (0..4)
+                .map(|c| {
+                    h.samples
+                        .iter()
+                        .map(|s| [s.y_cat, s.y_head, s.y_frame, s.f_contact][c])
+                        .collect()
+                })
                 .collect()
         };
-        assert_eq!(bits(&fast), bits(&portable));
-        assert_eq!(fast.pantographs, portable.pantographs);
+        for (a, b) in columns(&fast).iter().zip(&columns(&portable)) {
+            let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let worst = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(worst <= 1e-10 * scale, "{worst:e} against scale {scale:e}");
+        }
+        let (a, b) = (fast.pantographs[0].delta_f, portable.pantographs[0].delta_f);
+        assert!((a - b).abs() <= 1e-10 * b, "ΔF {a} against {b}");
     }
 }

@@ -1,24 +1,25 @@
 //! What the right-hand side needs from the catenary at the pantographs'
 //! positions at one time ([`ContactShapes`]): the kept modes' contact-wire
 //! shapes there, the static wire height there (pre-sag only) and the
-//! slack-dropper candidates near them. Re-exported as
-//! [`crate::system::ContactShapes`].
+//! slack-dropper candidates near them, evaluated exactly
+//! ([`crate::catenary::ContactBasis`]). Re-exported as
+//! [`crate::system::ContactShapes`]. (The integrator takes the same values
+//! from the run's path instead: [`crate::path`].)
 
-use crate::catenary::table::{blocks_for, Block, LANES};
+use crate::catenary::basis::{blocks_for, Block, LANES};
 use crate::system::System;
 
 /// The kept modes' contact-wire shapes φ_i at every pantograph's position at
-/// one time: what the right-hand side needs from the shape table. RK4's two
-/// middle stages share one position, and a step's last stage is the next
-/// step's first, so a step needs two table look-ups, not four.
+/// one time: what the right-hand side needs from the catenary.
 #[derive(Debug, Clone)]
 pub struct ContactShapes {
     blocks: usize,
+    /// Blocks per pantograph: the shapes, then (pre-sag) the static shape.
+    width: usize,
     phi: Vec<Block>,
     under: Vec<bool>,
-    /// The static wire displacement at each pantograph (pre-sag only).
-    rest: Vec<f64>,
     has_rest: bool,
+    sines: Vec<f64>,
     /// The slack-dropper candidates at this time (the first `n_cands`).
     cands: Vec<usize>,
     n_cands: usize,
@@ -28,12 +29,14 @@ impl ContactShapes {
     /// Storage for `sys`'s pantographs and modes.
     pub fn new(sys: &System) -> Self {
         let blocks = blocks_for(sys.n_modes());
+        let width = sys.modes.basis().width();
         ContactShapes {
             blocks,
-            phi: vec![[0.0; LANES]; sys.pantographs.len() * blocks],
+            width,
+            phi: vec![[0.0; LANES]; sys.pantographs.len() * width],
             under: vec![false; sys.pantographs.len()],
-            rest: vec![0.0; sys.pantographs.len()],
             has_rest: sys.modes.has_static_profile(),
+            sines: vec![0.0; sys.modes.basis().scratch_len()],
             cands: vec![0; sys.slack.as_ref().map_or(0, |s| s.positions.len())],
             n_cands: 0,
         }
@@ -47,17 +50,14 @@ impl ContactShapes {
     /// [`ContactShapes::fill`] for a system of `n_p` pantographs.
     #[inline(always)]
     pub(crate) fn fill_n(&mut self, sys: &System, t: f64, n_p: usize) {
-        let nb = self.blocks;
+        let w = self.width;
         for (p, under) in self.under[..n_p].iter_mut().enumerate() {
             let x = sys.position(p, t);
             *under = sys.under_catenary(x);
             if *under {
                 sys.modes
-                    .table()
-                    .eval_blocks(x, &mut self.phi[p * nb..(p + 1) * nb]);
-                if self.has_rest {
-                    self.rest[p] = sys.modes.static_profile(x);
-                }
+                    .basis()
+                    .eval_at(x, &mut self.sines, &mut self.phi[p * w..(p + 1) * w]);
             }
         }
         if let Some(sl) = &sys.slack {
@@ -65,6 +65,25 @@ impl ContactShapes {
                 .filter(|&p| self.under[p])
                 .map(|p| sys.position(p, t));
             self.n_cands = sl.candidates(xs, &mut self.cands);
+        }
+    }
+
+    /// Sets pantograph `p`'s shapes to `phi` (the kept modes' φ_i at its
+    /// position, length N) and its static wire displacement to `rest`
+    /// (m; used with a pre-sag), or marks it off the catenary (`None`):
+    /// for reference models that evaluate the shapes their own way.
+    pub fn set(&mut self, p: usize, values: Option<(&[f64], f64)>) {
+        let w = self.width;
+        self.under[p] = values.is_some();
+        if let Some((phi, rest)) = values {
+            let out = &mut self.phi[p * w..(p + 1) * w];
+            out.fill([0.0; LANES]);
+            for (i, v) in phi.iter().enumerate() {
+                out[i / LANES][i % LANES] = *v;
+            }
+            if self.has_rest {
+                out[w - 1][0] = rest;
+            }
         }
     }
 
@@ -81,7 +100,7 @@ impl ContactShapes {
     #[inline(always)]
     pub fn wire(&self, p: usize, modal: f64) -> f64 {
         if self.has_rest {
-            modal + self.rest[p]
+            modal + self.phi[(p + 1) * self.width - 1][0]
         } else {
             modal
         }
@@ -98,18 +117,6 @@ impl ContactShapes {
     /// catenary (then they are stale but finite, and its contact force is 0).
     #[inline(always)]
     pub(crate) fn blocks_of(&self, p: usize) -> &[Block] {
-        &self.phi[p * self.blocks..(p + 1) * self.blocks]
-    }
-
-    /// Every pantograph's shapes in blocks, pantograph by pantograph.
-    #[inline(always)]
-    pub(crate) fn blocks(&self) -> &[Block] {
-        &self.phi
-    }
-
-    /// Whether pantograph `p` is under the catenary.
-    #[inline(always)]
-    pub(crate) fn under(&self, p: usize) -> bool {
-        self.under[p]
+        &self.phi[p * self.width..p * self.width + self.blocks]
     }
 }

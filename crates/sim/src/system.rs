@@ -13,7 +13,7 @@
 
 use std::sync::Arc;
 
-use crate::catenary::table::{blocks_for, dot, Block, LANES};
+use crate::catenary::basis::{blocks_for, dot, Block, LANES};
 use crate::catenary::{Catenary, Modes};
 use crate::contact;
 use crate::error::{invalid, positive, SimError};
@@ -510,19 +510,20 @@ impl System {
     }
 
     /// Contact-wire displacement at pantograph `p`'s position and its
-    /// compression force, for state `y` at time `t`; `phi` is scratch of length N.
-    /// `None` while the pantograph is not under the catenary.
-    #[inline]
+    /// compression force, for state `y` at time `t`; the kept modes' shapes
+    /// there are written into `phi` (length N). `None` while the pantograph
+    /// is not under the catenary. The shapes are evaluated exactly, as the
+    /// integrator does ([`crate::catenary::ContactBasis::at`]); allocates, so
+    /// not for the hot loop.
     pub fn contact(&self, p: usize, t: f64, y: &[f64], phi: &mut [f64]) -> Option<(f64, f64)> {
         let x = self.position(p, t);
         if !self.under_catenary(x) {
             return None;
         }
         let n = self.n_modes();
-        let mut y_cat = self.modes.table().eval_dot(x, &y[..n], phi);
-        if self.modes.has_static_profile() {
-            y_cat += self.modes.static_profile(x);
-        }
+        let (shapes, rest) = self.modes.basis().at(x);
+        phi[..n].copy_from_slice(&shapes);
+        let y_cat = dot(&shapes, &y[..n]) + rest;
         let s = &y[self.pantograph_offset(p)..];
         let pant = &self.pantographs[p];
         Some((

@@ -1,35 +1,45 @@
-//! The golden digest as a test: the full histories (every sample's bits)
-//! and ΔF of the thesis's systems, and of variants that exercise every
-//! element of the two-mass pantograph (one-way dampers on both links, a
-//! frame spring, stops, an air-cylinder suspension and feedback together),
-//! must stay what they were when the digests below were recorded. A change
-//! that moves any number of these runs, even in its last bit, fails here
-//! and must say so in its commit (and results/ must be regenerated).
+//! The golden digest as a test: the histories and ΔF of the thesis's
+//! systems, and of variants that exercise every element of the two-mass
+//! pantograph (one-way dampers on both links, a frame spring, stops, an
+//! air-cylinder suspension and feedback together), must stay what they were
+//! when the digest below was recorded, to a stated tolerance. A change that
+//! moves any of these numbers by more than rounding fails here, and must say
+//! so in its commit (regenerate the digest with `PANCAT_WRITE_GOLDEN=1` and
+//! results/ with `pancat run --all`).
 //!
-//! The digest is FNV-1a over the little-endian bits of t, x, y_cat,
-//! y_head, y_frame, f_contact and f_actuator of every sample (a stable
-//! hash, unlike std's `DefaultHasher`), so it does not depend on the
-//! toolchain. The same cases are printed by `examples/golden.rs`.
+//! The digest (tests/golden/thesis-histories.json) holds every pantograph's
+//! ΔF and every [`EVERY`]-th sample of t, x, y_cat, y_head, y_frame,
+//! f_contact and f_actuator. A value must agree to [`TOLERANCE`] of the
+//! largest magnitude its column has in that case (ΔF: of itself). The
+//! tolerance admits what is rounding: fused or unfused multiply–adds
+//! (processors with and without FMA), another eigen-solver's last bits, the
+//! order of the RK4 update's sums — about 1e-13 to 1e-11 here — and refuses
+//! a change of the model: evaluating the mode shapes exactly instead of
+//! interpolating them moved these numbers by 3e-8 to 2e-7 (issue 15).
+//! Recorded with exact mode shapes (commit "sim: exact mode shapes along the
+//! path…").
 
 mod common;
 
 use pancat_sim::spec::{FeedbackSpec, SeriesSuspensionSpec, StopsSpec};
 use pancat_sim::{simulate, RunOptions, System, SystemSpec};
+use serde_json::{json, Value};
 
-/// FNV-1a, 64 bit.
-struct Fnv(u64);
+/// Agreement asked, relative to each column's largest magnitude.
+const TOLERANCE: f64 = 1e-9;
 
-impl Fnv {
-    fn new() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-    fn add(&mut self, v: f64) {
-        for b in v.to_bits().to_le_bytes() {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-}
+/// Every this many samples are kept in the digest.
+const EVERY: usize = 50;
+
+const COLUMNS: [&str; 7] = [
+    "t",
+    "x",
+    "y_cat",
+    "y_head",
+    "y_frame",
+    "f_contact",
+    "f_actuator",
+];
 
 /// The cases: every system file (baseline and aluminium at three speeds),
 /// two pantographs with stops and sag, and an everything-at-once variant.
@@ -93,7 +103,8 @@ fn cases() -> Vec<(String, SystemSpec)> {
     cases
 }
 
-fn digest(spec: &SystemSpec) -> (u64, Vec<f64>) {
+/// One case's digest: ΔF per pantograph and the kept samples' columns.
+fn digest(spec: &SystemSpec) -> Value {
     let sys = System::from_spec(spec).unwrap();
     let r = simulate(
         &sys,
@@ -103,9 +114,10 @@ fn digest(spec: &SystemSpec) -> (u64, Vec<f64>) {
         },
     )
     .unwrap();
-    let mut h = Fnv::new();
-    for s in &r.history.as_ref().unwrap().samples {
-        for v in [
+    let samples = &r.history.as_ref().unwrap().samples;
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); COLUMNS.len()];
+    for s in samples.iter().step_by(EVERY) {
+        let v = [
             s.t,
             s.x,
             s.y_cat,
@@ -113,59 +125,102 @@ fn digest(spec: &SystemSpec) -> (u64, Vec<f64>) {
             s.y_frame,
             s.f_contact,
             s.f_actuator,
-        ] {
-            h.add(v);
+        ];
+        for (c, x) in columns.iter_mut().zip(v) {
+            c.push(x);
         }
     }
-    (h.0, r.pantographs.iter().map(|m| m.delta_f).collect())
+    json!({
+        "delta_f_N": r.pantographs.iter().map(|m| m.delta_f).collect::<Vec<_>>(),
+        "samples": samples.len(),
+        "columns": COLUMNS.iter().zip(columns).map(|(n, c)| (n.to_string(), json!(c))).collect::<serde_json::Map<_, _>>(),
+    })
 }
 
-/// Recorded on the code before the pantograph became an assembled model
-/// (commit 8338f20): digest and ΔF bits of each pantograph.
-const GOLDEN: &[(&str, u64, &[u64])] = &[
-    ("baseline 135", 0xf4c56ea28e72ef7d, &[0x404b78312426bd4c]),
-    ("baseline 170", 0x6034cbfb0aca28e7, &[0x4060a8744c61e692]),
-    ("baseline 185", 0xd322eb13bbceb441, &[0x40672d52dbce0351]),
-    ("aluminium 135", 0xb73bce8229c7fcab, &[0x4041164b19f87300]),
-    ("aluminium 170", 0xa5d7ab5e87650e36, &[0x40505c17d9b17884]),
-    ("aluminium 185", 0x6a7806f93464c5f0, &[0x40563fd1ee94b90c]),
-    ("active-improved", 0xeb92e1c10451557d, &[0x404c452fe0259ed6]),
-    ("active", 0xf68b4d153630231a, &[0x404c6e50738fbd06]),
-    (
-        "baseline-two-pantographs",
-        0xa37214b5771abdca,
-        &[0x40562a2ca83e4238, 0x405c9f1ea47d4d38],
-    ),
-    ("ideal", 0x595c8dd57f1d345b, &[0x405292359feebcda]),
-    ("lqr-full-state", 0x1b422eee50b2907e, &[0x40639d04d75039f8]),
-    (
-        "two pantographs",
-        0x775ad47b6ece1768,
-        &[0x40688e15090049d4, 0x4071df4262610200],
-    ),
-    ("all elements", 0x22a4366ee6882b1a, &[0x40638ecdc033d738]),
-];
+fn path() -> String {
+    format!(
+        "{}/tests/golden/thesis-histories.json",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .map(|a| a.iter().filter_map(Value::as_f64).collect())
+        .unwrap_or_default()
+}
+
+/// Where `now` differs from `then` by more than the tolerance.
+fn differences(name: &str, then: &Value, now: &Value) -> Vec<String> {
+    let mut out = Vec::new();
+    let (a, b) = (numbers(&then["delta_f_N"]), numbers(&now["delta_f_N"]));
+    if a.len() != b.len()
+        || a.iter()
+            .zip(&b)
+            .any(|(x, y)| (x - y).abs() > TOLERANCE * x.abs())
+    {
+        out.push(format!("{name}: ΔF {b:?}, recorded {a:?}"));
+    }
+    if then["samples"] != now["samples"] {
+        out.push(format!(
+            "{name}: {} samples, recorded {}",
+            now["samples"], then["samples"]
+        ));
+    }
+    for c in COLUMNS {
+        let (a, b) = (numbers(&then["columns"][c]), numbers(&now["columns"][c]));
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f64, f64::max);
+        if a.len() != b.len() || worst > TOLERANCE * scale {
+            out.push(format!(
+                "{name}: {c} differs by {worst:e} (scale {scale:e}, tolerance {:e})",
+                TOLERANCE * scale
+            ));
+        }
+    }
+    out
+}
 
 #[test]
-fn thesis_systems_unchanged_to_the_last_bit() {
-    let mut out = String::new();
+fn thesis_systems_unchanged_to_the_tolerance() {
+    let now: serde_json::Map<String, Value> =
+        cases().into_iter().map(|(n, s)| (n, digest(&s))).collect();
+    if std::env::var_os("PANCAT_WRITE_GOLDEN").is_some() {
+        let text = serde_json::to_string_pretty(&Value::Object(now)).unwrap() + "\n";
+        std::fs::write(path(), text).unwrap();
+        return;
+    }
+    let text = std::fs::read_to_string(path()).expect("the recorded digest");
+    let then: serde_json::Map<String, Value> = serde_json::from_str(&text).unwrap();
     let mut failures = Vec::new();
-    for (name, spec) in cases() {
-        let (d, df) = digest(&spec);
-        let bits: Vec<u64> = df.iter().map(|v| v.to_bits()).collect();
-        let list: Vec<String> = bits.iter().map(|b| format!("0x{b:016x}")).collect();
-        out.push_str(&format!(
-            "    (\"{name}\", 0x{d:016x}, &[{}]),\n",
-            list.join(", ")
-        ));
-        match GOLDEN.iter().find(|g| g.0 == name) {
-            Some(&(_, gd, gdf)) if gd == d && gdf == bits.as_slice() => {}
-            Some(_) => failures.push(format!("{name}: ΔF {df:?}")),
+    for (name, d) in &now {
+        match then.get(name) {
+            Some(t) => failures.extend(differences(name, t, d)),
             None => failures.push(format!("{name}: no recorded digest")),
         }
     }
-    assert!(
-        failures.is_empty(),
-        "histories changed: {failures:#?}\ndigests now:\n{out}"
-    );
+    assert_eq!(then.len(), now.len(), "cases recorded and now");
+    assert!(failures.is_empty(), "histories changed: {failures:#?}");
+}
+
+/// The comparison itself: a change of one part in 1e8 (the size of the
+/// interpolation error that exact shapes removed) is caught, one of 1e-12
+/// is not.
+#[test]
+fn the_tolerance_refuses_a_model_change_and_admits_rounding() {
+    let then = digest(&common::system("baseline"));
+    let scaled = |f: f64| {
+        let mut v = then.clone();
+        for c in COLUMNS {
+            let col: Vec<f64> = numbers(&v["columns"][c]).iter().map(|x| x * f).collect();
+            v["columns"][c] = json!(col);
+        }
+        v
+    };
+    assert!(differences("b", &then, &scaled(1.0 + 1e-12)).is_empty());
+    assert!(!differences("b", &then, &scaled(1.0 + 1e-8)).is_empty());
 }

@@ -1,12 +1,31 @@
 //! The fused RK4 ([`pancat_sim::integrator::Rk4`]) against textbook RK4 on
-//! the plain right-hand side ([`System::derivatives`]): the same states, bit
-//! for bit, in every configuration the step has a branch for.
+//! the plain right-hand side ([`System::derivatives`]): the same states to
+//! rounding, in every configuration the step has a branch for. The fused
+//! step accumulates the update stage by stage and fuses its multiply–adds
+//! where the processor has FMA, so it is not the textbook's bits; every
+//! state and contact value must agree to [`TOLERANCE`] of the largest
+//! magnitude that entry has had so far, and the stops exactly, over 3000
+//! steps (3 s, losses of contact included).
 
 mod common;
 
 use pancat_sim::integrator::Rk4;
 use pancat_sim::spec::{SeriesSuspensionSpec, StopsSpec};
 use pancat_sim::System;
+
+/// Agreement asked of the fused step, relative to each entry's scale.
+const TOLERANCE: f64 = 1e-10;
+
+/// Whether `a` agrees with `b` to [`TOLERANCE`] of `scale` (updated with `b`).
+fn close(a: &[f64], b: &[f64], scale: &mut [f64]) -> Option<usize> {
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        scale[i] = scale[i].max(y.abs());
+        if (x - y).abs() > TOLERANCE * scale[i] + 1e-300 {
+            return Some(i);
+        }
+    }
+    None
+}
 
 fn compare(name: &str, spec: &pancat_sim::SystemSpec, steps: usize) {
     let sys = System::from_spec(spec).unwrap();
@@ -17,14 +36,32 @@ fn compare(name: &str, spec: &pancat_sim::SystemSpec, steps: usize) {
     let (mut s1, mut s2) = (vec![Default::default(); n_p], vec![Default::default(); n_p]);
     let dt = sys.time_step;
     let mut contacts = 0;
+    let mut scale = vec![0.0; y1.len()];
+    let mut contact_scale = vec![0.0; 2 * n_p];
     for k in 0..steps.min(sys.steps) {
         let t = k as f64 * dt;
         let c1 = fused.begin(&sys, t, &y1, &s1).to_vec();
         fused.complete(&sys, t, dt, &mut y1, &mut s1);
         let c2 = textbook.step(&sys, t, dt, &mut y2, &mut s2);
-        let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&y1), bits(&y2), "{name}: states differ after step {k}");
-        assert_eq!(c1, c2, "{name}: contacts differ at step {k}");
+        if let Some(i) = close(&y1, &y2, &mut scale) {
+            panic!(
+                "{name}: state {i} differs after step {k}: {} against {} (scale {})",
+                y1[i], y2[i], scale[i]
+            );
+        }
+        let flat = |c: &[Option<(f64, f64)>]| -> Vec<f64> {
+            c.iter()
+                .flat_map(|c| c.map_or([0.0, 0.0], |(a, b)| [a, b]))
+                .collect()
+        };
+        let same_kind = c1.iter().zip(&c2).all(|(a, b)| a.is_some() == b.is_some());
+        assert!(
+            same_kind,
+            "{name}: contacts differ at step {k}: {c1:?} / {c2:?}"
+        );
+        if let Some(i) = close(&flat(&c1), &flat(&c2), &mut contact_scale) {
+            panic!("{name}: contact value {i} differs at step {k}: {c1:?} / {c2:?}");
+        }
         assert_eq!(s1, s2, "{name}: stops differ after step {k}");
         contacts += c1.iter().filter(|c| c.is_some()).count();
     }

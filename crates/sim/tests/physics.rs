@@ -44,18 +44,33 @@ fn static_point_load_converges_to_the_taut_wire_solution() {
 }
 
 #[test]
-fn shape_table_matches_the_sine_series() {
-    let spec = common::system("baseline");
+fn contact_basis_matches_the_sine_series() {
+    // The integrator's evaluation (sine recurrence, re-seeded every 64
+    // terms; fused multiply–adds) against term-by-term sums with `sin`, at
+    // M = 400 (recurrences over 64 terms), to 1e-12 of the largest shape
+    // (sums of 400 rounded terms; measured 1.1e-13).
+    let mut spec = common::system("baseline");
+    spec.catenary.sine_terms = 400;
     let sys = System::from_spec(&spec).unwrap();
-    let n = sys.n_modes();
-    let z: Vec<f64> = (0..n).map(|i| 1.0 / (i as f64 + 1.0)).collect();
-    let mut phi = vec![0.0; n];
-    for j in 0..200 {
-        let x = j as f64 * 0.983 + 0.1;
-        let interpolated = sys.modes.table().eval_dot(x, &z, &mut phi);
-        let direct = sys.modes.contact_wire_displacement(&z, x);
-        assert!((interpolated - direct).abs() < 1e-6 * z.iter().map(|v| v.abs()).sum::<f64>());
+    let (m, l) = (400, sys.modes.catenary.length);
+    let mut worst = 0.0f64;
+    let mut scale = 0.0f64;
+    for j in 0..97 {
+        let x = j as f64 * 0.983 * l / 97.0 + 0.1;
+        let (phi, rest) = sys.modes.basis().at(x);
+        assert_eq!(rest, 0.0);
+        for (i, v) in phi.iter().enumerate() {
+            let direct: f64 = (0..m)
+                .map(|r| {
+                    sys.modes.amplitudes[(m + r, i)]
+                        * ((r + 1) as f64 * std::f64::consts::PI * x / l).sin()
+                })
+                .sum();
+            worst = worst.max((v - direct).abs());
+            scale = scale.max(direct.abs());
+        }
     }
+    assert!(worst < 1e-12 * scale, "{worst:e} against {scale:e}");
 }
 
 /// Energy of a standing, undamped pantograph on an undamped catenary:

@@ -90,6 +90,10 @@ fn model_revision_matches_the_golden_digest() {
         assert!(w[0].0 < w[1].0, "revisions must increase: {w:?}");
         assert_ne!(w[0].1, w[1].1, "a new revision needs a new digest: {w:?}");
     }
+    if !pancat_sim::arith::has_fma() {
+        eprintln!("skipped: the digests are recorded on processors with FMA (this one has none)");
+        return;
+    }
     let actual = model_digest();
     assert_eq!(
         actual,

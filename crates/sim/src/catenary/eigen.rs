@@ -12,7 +12,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector, SymmetricEigen};
 
-use super::table::zeros;
+use super::basis::zeros;
 use crate::error::SimError;
 
 /// Iteration cap for the symmetric eigen-solver (it has none by default).

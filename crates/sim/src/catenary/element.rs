@@ -31,8 +31,8 @@ use std::ops::{AddAssign, SubAssign};
 
 use nalgebra::{DMatrix, DVector};
 
+use super::basis::zeros;
 use super::geometry::Catenary;
-use super::table::zeros;
 
 /// sin(mθ) and cos(mθ) for m = 1..=M from one `sin_cos` by the angle-addition
 /// recurrence (rounding error grows like m·ε: below 1e-12 for M ≤ 1000).

@@ -2,6 +2,7 @@
 //! stiffness and mass matrices, its natural modes and their tabulated
 //! shapes.
 
+pub mod basis;
 pub mod damping;
 pub mod dropper;
 pub mod eigen;
@@ -13,12 +14,11 @@ pub mod presag;
 pub mod slack;
 pub mod spec;
 pub mod support;
-pub mod table;
 pub mod wires;
 
+pub use basis::ContactBasis;
 pub use damping::Rayleigh;
 pub use geometry::{Catenary, PointSpring, Wire};
 pub use modes::{ModeInfo, Modes};
 pub use point_mass::PointMass;
 pub use support::SteadyArm;
-pub use table::ShapeTable;

@@ -6,16 +6,17 @@
 //! energy, A.15: diagonal `ρL/2` for bare wires, full once point masses
 //! are added); the generalised eigenproblem `K Γ = ω² M Γ` is solved in
 //! [`super::eigen`]. Mode shapes are mass-normalised (ΓᵀMΓ = 1, so every
-//! modal mass is 1 kg in these units), and each kept mode's contact-wire
-//! shape is tabulated for the integrator (see [`ShapeTable`]).
+//! modal mass is 1 kg in these units), and the kept modes' contact-wire
+//! sine coefficients are laid out for the integrator's exact evaluation of
+//! their shapes (see [`ContactBasis`]).
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 use serde::Serialize;
 
+use super::basis::{zeros, ContactBasis};
 use super::eigen::{generalised_eigen, symmetric_eigen};
 use super::element::{assemble, sin_cos_series, sines, MassMatrix};
 use super::geometry::{check_memory, Catenary};
-use super::table::{build_table, zeros, ShapeTable};
 use crate::error::{invalid, SimError};
 use crate::spec::{ModeSelection, SagReference};
 
@@ -35,19 +36,20 @@ pub struct Modes {
     pub sag_displacement: Vec<f64>,
     /// The gravity-like load per unit wire mass that gives the requested sag, m/s².
     pub sag_load: f64,
-    table: ShapeTable,
+    basis: ContactBasis,
     stiffness: Cholesky<f64, Dyn>,
-    /// With a pre-sag: the static contact-wire shape at the shape table's
-    /// nodes (from all 2M terms), m.
-    static_profile: Option<Vec<f64>>,
+    /// Whether the catenary has a pre-sag (a static profile).
+    static_profile: bool,
     /// With a pre-sag: the static state, generalised coordinates (m).
     static_state: Option<DVector<f64>>,
     /// With a pre-sag: each dropper's static tension, N (in the order of
     /// [`Catenary::droppers`]).
     pub dropper_tension: Option<Vec<f64>>,
-    /// max over the shape table's nodes of Σφ_i(x)², computed once on
-    /// first use ([`Modes::max_inverse_mass`]).
+    /// max over a grid of Σφ_i(x)², computed once on first use
+    /// ([`Modes::max_inverse_mass`]).
     max_inverse_mass: std::sync::OnceLock<f64>,
+    /// The shapes along recent runs' paths ([`crate::path`]).
+    pub(crate) paths: crate::path::PathCache,
 }
 
 /// The stiffness matrix of A.43 and the mass matrix (diagonal for bare
@@ -176,7 +178,7 @@ impl Modes {
             }
         }
         let omega = all_omega[..kept].to_vec();
-        let table = build_table(&amplitudes, m_terms, l);
+        let basis = ContactBasis::new(&amplitudes, m_terms, l, None);
         let stiffness = Cholesky::new(k).ok_or_else(|| not_positive_definite(cat))?;
         let mut modes = Modes {
             catenary: cat.clone(),
@@ -185,12 +187,13 @@ impl Modes {
             amplitudes,
             sag_displacement: vec![0.0; kept],
             sag_load: 0.0,
-            table,
+            basis,
             stiffness,
-            static_profile: None,
+            static_profile: false,
             static_state: None,
             dropper_tension: None,
             max_inverse_mass: std::sync::OnceLock::new(),
+            paths: Default::default(),
         };
         if let Some(p) = &cat.pre_sag {
             // The static state is exact (all 2M terms), not a modal sum:
@@ -199,15 +202,10 @@ impl Modes {
             // static_profile(x) + Σφz.
             let (y, tensions) = super::presag::static_state(cat, p, &point_load, &modes.stiffness)?;
             modes.dropper_tension = Some(tensions);
-            let step = modes.table.step();
-            let profile = (0..=modes.table.cells())
-                .map(|j| {
-                    let s = sines(m_terms, l, j as f64 * step);
-                    (0..m_terms).map(|r| y[m_terms + r] * s[r]).sum()
-                })
-                .collect();
+            let rest: Vec<f64> = (0..m_terms).map(|r| y[m_terms + r]).collect();
+            modes.basis = ContactBasis::new(&modes.amplitudes, m_terms, l, Some(&rest));
             modes.sag_load = p.gravity;
-            modes.static_profile = Some(profile);
+            modes.static_profile = true;
             modes.static_state = Some(y);
             return Ok(modes);
         }
@@ -219,12 +217,15 @@ impl Modes {
     /// The static contact-wire displacement at `x` (m) added to the modal
     /// displacement where a pantograph touches the wire, and that the
     /// metrics measure uplift from: with a pre-sag, the exact static shape
-    /// (interpolated linearly between the shape table's nodes, 64 per
-    /// shortest sine wavelength, see [`ShapeTable`]); otherwise 0 (the
-    /// thesis's undeflected wire; its `sag` is a modal state instead).
-    #[inline]
+    /// (the sine series of all M contact-wire terms, evaluated as the
+    /// integrator does: [`ContactBasis`]); otherwise 0 (the thesis's
+    /// undeflected wire; its `sag` is a modal state instead). Allocates;
+    /// not for the hot loop.
     pub fn static_profile(&self, x: f64) -> f64 {
-        self.static_profile_at(x)
+        if !self.static_profile {
+            return 0.0;
+        }
+        self.basis.at(x.clamp(0.0, self.catenary.length)).1
     }
 
     /// Every kept mode's messenger shape minus its contact-wire shape at
@@ -259,19 +260,7 @@ impl Modes {
     /// Whether the catenary has a static profile ([`Modes::static_profile`] ≠ 0).
     #[inline(always)]
     pub fn has_static_profile(&self) -> bool {
-        self.static_profile.is_some()
-    }
-
-    #[inline(always)]
-    fn static_profile_at(&self, x: f64) -> f64 {
-        let Some(p) = &self.static_profile else {
-            return 0.0;
-        };
-        let x = x.clamp(0.0, self.catenary.length);
-        let u = (x / self.table.step()).clamp(0.0, self.table.cells() as f64);
-        let j = (u as usize).min(self.table.cells() - 1);
-        let s = u - j as f64;
-        p[j] + s * (p[j + 1] - p[j])
+        self.static_profile
     }
 
     /// The static state under a downward load per unit mass scaled to give
@@ -305,16 +294,28 @@ impl Modes {
                 -q / (self.omega[i] * self.omega[i])
             })
             .collect();
-        let mut phi = vec![0.0; self.n_modes()];
         let depth = match self.catenary.sag_reference {
             SagReference::Midspan => {
                 -self.contact_wire_displacement(&unit, self.catenary.midspan())
             }
             SagReference::Maximum => {
+                // The contact wire's sine terms under the unit load, then
+                // the deepest point over a grid of 32 points per shortest
+                // half-wave (the sines from one period of sin(πr/cells)).
+                let terms =
+                    self.amplitudes.rows(m_terms, m_terms) * DVector::from_column_slice(&unit);
+                let cells = 32 * m_terms.max(4);
+                let period = 2 * cells;
+                let wave: Vec<f64> = (0..period)
+                    .map(|r| (PI * r as f64 / cells as f64).sin())
+                    .collect();
                 let mut deepest = 0.0f64;
-                for j in 0..=self.table.cells() {
-                    self.table.eval(j as f64 * self.table.step(), &mut phi);
-                    let y: f64 = phi.iter().zip(&unit).map(|(p, z)| p * z).sum();
+                for j in 0..=cells {
+                    let (mut r, mut y) = (0usize, 0.0);
+                    for t in terms.iter() {
+                        r = (r + j) % period;
+                        y += t * wave[r];
+                    }
                     deepest = deepest.max(-y);
                 }
                 deepest
@@ -343,23 +344,22 @@ impl Modes {
         self.omega.len()
     }
 
-    /// The tabulated contact-wire shapes.
-    pub fn table(&self) -> &ShapeTable {
-        &self.table
+    /// The kept modes' contact-wire sine coefficients, laid out for
+    /// evaluating their shapes ([`ContactBasis`]).
+    pub fn basis(&self) -> &ContactBasis {
+        &self.basis
     }
 
     /// The contact wire's largest inverse effective mass, 1/kg: the
-    /// maximum over the shape table's nodes of Σφ_i(x)² (what a point force
-    /// on the wire accelerates it by, per N). It depends on the modes only,
-    /// so it is scanned once and kept (the RK4 limit of every system built
+    /// maximum of Σφ_i(x)² over a grid of 32 points per shortest sine
+    /// half-wave (what a point force on the wire accelerates it by, per N;
+    /// [`ContactBasis::max_sum_of_squares`]). It depends on the modes only,
+    /// so it is computed once and kept (the RK4 limit of every system built
     /// on these modes needs it: a sweep or a search shares it).
     pub fn max_inverse_mass(&self) -> f64 {
-        *self.max_inverse_mass.get_or_init(|| {
-            let table = self.table();
-            (0..=table.cells())
-                .map(|j| table.node(j).iter().map(|p| p * p).sum::<f64>())
-                .fold(0.0, f64::max)
-        })
+        *self
+            .max_inverse_mass
+            .get_or_init(|| self.basis.max_sum_of_squares(&self.amplitudes))
     }
 
     /// Contact-wire displacement at `x` for modal displacements `z`, by

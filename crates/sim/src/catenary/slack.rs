@@ -20,7 +20,7 @@
 //! each side, the setting to use): droppers away from the pantograph
 //! slacken a little too, as the waves reach them.
 
-use crate::catenary::table::{blocks_for, Block, LANES};
+use crate::catenary::basis::{blocks_for, Block, LANES};
 use crate::catenary::Modes;
 
 /// The candidate droppers' data, in the order of [`crate::Catenary::droppers`].

@@ -1,0 +1,274 @@
+//! The kept modes' contact-wire shapes at the points a run visits.
+//!
+//! At constant speed every pantograph's position at every RK4 stage is
+//! known before the run: at step k (t = k·h) the stages sit at t, t + h/2
+//! (twice) and t + h. Numbering these half-step points j = 0..=2·steps
+//! (point 2k at k·h, point 2k + 1 at k·h + h/2), a run needs the shapes at
+//! each point once, and the integrator streams them instead of evaluating
+//! them at every stage. They are the sine series evaluated exactly
+//! ([`crate::catenary::ContactBasis`]), so a run's modal forces and wire heights carry no
+//! interpolation error.
+//!
+//! A path up to [`PATH_BYTES`] is evaluated whole and kept in its modes'
+//! cache ([`PathCache`], up to [`CACHE_BYTES`]), so every system built on
+//! the same modes at the same speed, time step, duration and start
+//! positions (an optimisation's evaluations) shares it. A longer path is
+//! evaluated [`CHUNK`] half-steps at a time as the run proceeds, so memory
+//! stays bounded. Either way a point's values are the same bits (each
+//! point's sums are its own).
+
+use std::sync::{Arc, Mutex};
+
+use crate::arith::MulAdd;
+use crate::catenary::basis::{Block, LANES};
+use crate::system::System;
+
+/// A run's path is evaluated whole (and cached) up to this size, bytes.
+pub const PATH_BYTES: usize = 64 << 20;
+
+/// The paths kept per set of modes, bytes in all (oldest evicted first).
+pub const CACHE_BYTES: usize = 256 << 20;
+
+/// Half-steps evaluated at a time for a path longer than [`PATH_BYTES`].
+pub const CHUNK: usize = 256;
+
+/// Time of half-step point `j` for time step `dt`, s: the times the
+/// integrator's stages are at (k·h and k·h + h/2).
+#[inline(always)]
+pub fn point_time(j: usize, dt: f64) -> f64 {
+    let t = (j / 2) as f64 * dt;
+    if j % 2 == 1 {
+        t + 0.5 * dt
+    } else {
+        t
+    }
+}
+
+/// What a path depends on besides the modes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct PathKey {
+    starts: Vec<u64>,
+    speed: u64,
+    dt: u64,
+    steps: usize,
+}
+
+impl PathKey {
+    /// Whether this is `sys`'s key (allocation-free).
+    fn is_of(&self, sys: &System) -> bool {
+        self.speed == sys.speed.to_bits()
+            && self.dt == sys.time_step.to_bits()
+            && self.steps == sys.steps
+            && self.starts.len() == sys.pantographs.len()
+            && self
+                .starts
+                .iter()
+                .zip(&sys.pantographs)
+                .all(|(s, p)| *s == p.start_position.to_bits())
+    }
+
+    fn of(sys: &System) -> Self {
+        PathKey {
+            starts: sys
+                .pantographs
+                .iter()
+                .map(|p| p.start_position.to_bits())
+                .collect(),
+            speed: sys.speed.to_bits(),
+            dt: sys.time_step.to_bits(),
+            steps: sys.steps,
+        }
+    }
+}
+
+/// The shapes at every point of a run's path: point j, pantograph p at
+/// blocks `(j·P + p)·width ..` ([`crate::catenary::ContactBasis::width`] blocks each; the
+/// position clamped to the catenary, so a pantograph off it gets the end
+/// values 0 — it is not in contact there anyway).
+#[derive(Debug)]
+pub struct PathShapes {
+    key: PathKey,
+    data: Vec<Block>,
+}
+
+impl PathShapes {
+    fn bytes(&self) -> usize {
+        self.data.len() * std::mem::size_of::<Block>()
+    }
+}
+
+/// Recently used paths of one set of modes (empty when the modes are cloned).
+#[derive(Default)]
+pub struct PathCache(Mutex<Vec<Arc<PathShapes>>>);
+
+impl Clone for PathCache {
+    fn clone(&self) -> Self {
+        PathCache::default()
+    }
+}
+
+impl std::fmt::Debug for PathCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.0.lock().map_or(0, |c| c.len());
+        write!(f, "PathCache({n} paths)")
+    }
+}
+
+/// Bytes a whole path of `sys` takes.
+fn path_bytes(sys: &System) -> usize {
+    (2 * sys.steps + 1)
+        .saturating_mul(sys.pantographs.len())
+        .saturating_mul(sys.modes.basis().width())
+        .saturating_mul(std::mem::size_of::<Block>())
+}
+
+/// Evaluates points `first..first + count` of `sys`'s path into `out`
+/// (layout of [`PathShapes`], starting at point `first`); `xs` and
+/// `sines` are scratch (`count·P` positions; [`crate::catenary::ContactBasis::scratch_len`]).
+#[inline(always)]
+pub(crate) fn fill<F: MulAdd>(
+    sys: &System,
+    first: usize,
+    count: usize,
+    xs: &mut [f64],
+    sines: &mut [f64],
+    out: &mut [Block],
+) {
+    let n_p = sys.pantographs.len();
+    let l = sys.modes.catenary.length;
+    let xs = &mut xs[..count * n_p];
+    for (i, x) in xs.iter_mut().enumerate() {
+        let t = point_time(first + i / n_p, sys.time_step);
+        *x = sys.position(i % n_p, t).clamp(0.0, l);
+    }
+    sys.modes.basis().eval_points::<F>(xs, sines, out);
+}
+
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+unsafe fn fill_fused(
+    sys: &System,
+    count: usize,
+    xs: &mut [f64],
+    sines: &mut [f64],
+    out: &mut [Block],
+) {
+    fill::<crate::arith::Fused>(sys, 0, count, xs, sines, out)
+}
+
+/// `sys`'s whole path from its modes' cache, evaluated (and cached) if not
+/// there; `None` if it is longer than [`PATH_BYTES`].
+pub(crate) fn shared(sys: &System) -> Option<Arc<PathShapes>> {
+    let bytes = path_bytes(sys);
+    if bytes > PATH_BYTES {
+        return None;
+    }
+    let key = PathKey::of(sys);
+    let cache = &sys.modes.paths.0;
+    if let Ok(c) = cache.lock() {
+        if let Some(p) = c.iter().find(|p| p.key == key) {
+            return Some(p.clone());
+        }
+    }
+    let points = 2 * sys.steps + 1;
+    let n_p = sys.pantographs.len();
+    let basis = sys.modes.basis();
+    let mut data = vec![[0.0; LANES]; points * n_p * basis.width()];
+    let mut xs = vec![0.0; points * n_p];
+    let mut sines = vec![0.0; basis.scratch_len()];
+    if crate::arith::has_fma() {
+        // SAFETY: the processor has what `fill_fused` is compiled for.
+        unsafe { fill_fused(sys, points, &mut xs, &mut sines, &mut data) };
+    } else {
+        fill::<crate::arith::Plain>(sys, 0, points, &mut xs, &mut sines, &mut data);
+    }
+    let path = Arc::new(PathShapes { key, data });
+    if let Ok(mut c) = cache.lock() {
+        if !c.iter().any(|p| p.key == path.key) {
+            c.push(path.clone());
+            let mut total: usize = c.iter().map(|p| p.bytes()).sum();
+            while total > CACHE_BYTES && c.len() > 1 {
+                total -= c.remove(0).bytes();
+            }
+        }
+    }
+    Some(path)
+}
+
+/// The integrator's access to the path: the cached whole path, or a chunk
+/// evaluated as the run proceeds.
+#[derive(Debug, Clone)]
+pub(crate) struct PathCursor {
+    shared: Option<Arc<PathShapes>>,
+    /// First point held in `chunk` (usize::MAX: none yet).
+    first: usize,
+    chunk: Vec<Block>,
+    xs: Vec<f64>,
+    sines: Vec<f64>,
+    /// Blocks per point (all pantographs).
+    stride: usize,
+    points: usize,
+}
+
+impl PathCursor {
+    pub(crate) fn new(sys: &System) -> Self {
+        let shared = shared(sys);
+        let stride = sys.pantographs.len() * sys.modes.basis().width();
+        let n_p = sys.pantographs.len();
+        let (chunk, xs, sines) = if shared.is_some() {
+            (Vec::new(), Vec::new(), Vec::new())
+        } else {
+            (
+                vec![[0.0; LANES]; (CHUNK + 1) * stride],
+                vec![0.0; (CHUNK + 1) * n_p],
+                vec![0.0; sys.modes.basis().scratch_len()],
+            )
+        };
+        PathCursor {
+            shared,
+            first: usize::MAX,
+            chunk,
+            xs,
+            sines,
+            stride,
+            points: 2 * sys.steps + 1,
+        }
+    }
+
+    /// Whether `sys` is the system this path was made for.
+    pub(crate) fn fits(&self, sys: &System) -> bool {
+        self.points == 2 * sys.steps + 1 && self.shared.as_ref().is_none_or(|p| p.key.is_of(sys))
+    }
+
+    /// Points j, j + 1 and j + 2 (a step's start, middle and end), each
+    /// [`PathCursor::stride`] blocks; `None` past the path's end.
+    #[inline(always)]
+    pub(crate) fn step_points<F: MulAdd>(&mut self, sys: &System, j: usize) -> Option<&[Block]> {
+        if j + 2 >= self.points {
+            return None;
+        }
+        let s = self.stride;
+        if let Some(p) = &self.shared {
+            return Some(&p.data[j * s..(j + 3) * s]);
+        }
+        if self.first == usize::MAX || j < self.first || j + 2 > self.first + CHUNK {
+            let count = (CHUNK + 1).min(self.points - j);
+            fill::<F>(
+                sys,
+                j,
+                count,
+                &mut self.xs,
+                &mut self.sines,
+                &mut self.chunk,
+            );
+            self.first = j;
+        }
+        let o = (j - self.first) * s;
+        Some(&self.chunk[o..o + 3 * s])
+    }
+
+    /// Blocks per point.
+    #[inline(always)]
+    pub(crate) fn stride(&self) -> usize {
+        self.stride
+    }
+}
