@@ -46,6 +46,7 @@
 //! # Ok::<(), pancat_sim::SimError>(())
 //! ```
 
+pub mod analysis;
 pub mod catenary;
 pub mod contact;
 pub mod error;
@@ -62,6 +63,7 @@ pub mod statistics;
 pub mod system;
 pub mod trace;
 
+pub use analysis::{loss_of_contact_speed, LossOfContact, LossOfContactSearch, OnsetStatus};
 pub use catenary::{Catenary, ModeInfo, Modes};
 pub use error::SimError;
 pub use metrics::{ContactMetrics, SeparationClasses};

@@ -28,7 +28,8 @@
 //!   optional `catenary_spring` (N/m) in series with the shoe: outputs
 //!   `contact_force@f` (|F/y_cat|, N/m), `contact_force_phase@f` (deg),
 //!   `head@f`, `frame@f` (m/m) and `effective_stiffness` (N/m).
-//! * `loss_of_contact` — the lowest speed with a loss of contact: a scan from
+//! * `loss_of_contact` — the lowest speed with a loss of contact
+//!   ([`pancat_sim::analysis::loss_of_contact_speed`]): a scan from
 //!   `from` to `to` km/h by `step`, then bisection between the last speed
 //!   that keeps contact and the first that loses it, to `tolerance` km/h.
 //!   Outputs `onset_speed` (the lowest speed found to lose contact, km/h),
@@ -49,9 +50,11 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use serde_json::Value;
 
+use pancat_sim::analysis::SpeedScan;
 use pancat_sim::linear::{average_catenary_stiffness, Frequencies, LinearModel};
 use pancat_sim::{
-    Catenary, CatenarySpec, Modes, Pantograph, RunOptions, RunReport, RunStatus, System, SystemSpec,
+    loss_of_contact_speed, Catenary, CatenarySpec, LossOfContactSearch, Modes, OnsetStatus,
+    Pantograph, RunOptions, RunReport, RunStatus, System, SystemSpec,
 };
 
 use crate::error::StudyError;
@@ -323,6 +326,9 @@ fn time_outputs(sys: &System, r: &RunReport, out: &mut Outputs) {
     }
 }
 
+/// The `loss_of_contact` analysis: [`pancat_sim::loss_of_contact_speed`]
+/// with the shared modes, its result as outputs; a diverged run is an
+/// error of the point, as in a `time` analysis.
 fn loss_of_contact(
     spec: &SystemSpec,
     modes: &ModesCache,
@@ -330,57 +336,44 @@ fn loss_of_contact(
     (pantograph, min_separation): (usize, f64),
     out: &mut Outputs,
 ) -> Result<(), StudyError> {
-    let mut runs = 0usize;
-    let mut lost_at = |speed: f64| -> Result<bool, StudyError> {
-        let mut s = spec.clone();
-        s.speed_kmh = speed;
-        let sys = build(&s, modes)?;
-        let r = run(&sys, &RunOptions::default())?;
-        runs += 1;
-        let m = r.pantographs.get(pantograph).ok_or_else(|| {
-            StudyError::Point(format!("analysis.pantograph: no pantograph {pantograph}"))
-        })?;
-        Ok(if min_separation > 0.0 {
-            m.separations.longest > min_separation
-        } else {
-            m.lost_contact()
-        })
+    if pantograph >= spec.pantographs.len() {
+        return Err(StudyError::Point(format!(
+            "analysis.pantograph: no pantograph {pantograph}"
+        )));
+    }
+    let search = LossOfContactSearch {
+        scan: SpeedScan {
+            from_kmh: from,
+            to_kmh: to,
+            step_kmh: step,
+            tolerance_kmh: tolerance,
+        },
+        pantograph,
+        min_separation_s: min_separation,
     };
-    let n = ((to - from) / step + 1e-9).floor() as usize;
-    let mut speeds: Vec<f64> = (0..=n).map(|i| from + i as f64 * step).collect();
-    if speeds.last().is_some_and(|&v| v < to - 1e-9) {
-        speeds.push(to);
-    }
-    let mut kept: Option<f64> = None;
-    let mut lost: Option<f64> = None;
-    for v in speeds {
-        if lost_at(v)? {
-            lost = Some(v);
-            break;
-        }
-        kept = Some(v);
-    }
-    if let (Some(mut lo), Some(mut hi)) = (kept, lost) {
-        while hi - lo > tolerance {
-            let mid = 0.5 * (lo + hi);
-            if lost_at(mid)? {
-                hi = mid;
-            } else {
-                lo = mid;
+    let m = modes.get(&spec.catenary)?;
+    let r = loss_of_contact_speed(spec, &m, &search).map_err(StudyError::point)?;
+    let k = |name: &str| output_key(name, pantograph, None);
+    match r.status {
+        OnsetStatus::Found {
+            onset_kmh,
+            kept_kmh,
+        } => {
+            out.insert(k("onset_speed"), onset_kmh);
+            if let Some(v) = kept_kmh {
+                out.insert(k("kept_speed"), v);
             }
         }
-        kept = Some(lo);
-        lost = Some(hi);
+        OnsetStatus::NoLossUpTo { to_kmh, kept_kmh } => {
+            out.insert(k("no_loss_up_to"), to_kmh);
+            out.insert(k("kept_speed"), kept_kmh);
+        }
+        OnsetStatus::Diverged { time, quantity, .. } => {
+            return Err(StudyError::Point(format!(
+                "the run diverged: {quantity} became non-finite at t = {time} s"
+            )))
+        }
     }
-    let k = |name: &str| output_key(name, pantograph, None);
-    if let Some(v) = lost {
-        out.insert(k("onset_speed"), v);
-    } else {
-        out.insert(k("no_loss_up_to"), to);
-    }
-    if let Some(v) = kept {
-        out.insert(k("kept_speed"), v);
-    }
-    out.insert("runs".into(), runs as f64);
+    out.insert("runs".into(), r.runs as f64);
     Ok(())
 }
