@@ -6,7 +6,8 @@
 //! dampers are left out, feedback gains are folded in (unless
 //! `--open-loop`). The response is to the catenary height y_cat: head and
 //! frame displacement (m/m) and contact force (N/m, thesis eq. 2.10), as a
-//! table (default), JSON or CSV, and optionally a Bode plot as SVG.
+//! table (default), JSON or CSV, and optionally a Bode plot as SVG, drawn
+//! by the studies' figure layer ([`pancat_studies::figures::bode`]).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -16,7 +17,6 @@ use pancat_sim::linear::{
     freq_report, CatenarySpring, FreqReport, Frequencies, FrequencyResponse, LinearSource,
 };
 use pancat_sim::SimError;
-use plotters::prelude::*;
 
 /// Arguments of `pancat freq`.
 #[derive(Debug, clap::Args)]
@@ -51,7 +51,9 @@ pub struct Args {
     /// Write CSV instead of a table.
     #[arg(long)]
     pub csv: bool,
-    /// Also draw a Bode plot (magnitudes on log scales, phases) to this SVG file.
+    /// Also draw a Bode plot to this SVG file: |F/y_cat| (dB re 1 N/m), the
+    /// masses' |y/y_cat| (dB re 1 m/m) and the unwrapped phases (deg)
+    /// against frequency (Hz, log axis).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
     /// Overrides of the input file's fields.
@@ -270,149 +272,16 @@ fn csv(r: &FrequencyResponse) -> anyhow::Result<String> {
     super::csv_text(&header, rows)
 }
 
-/// Log range (lo, hi) covering the positive values, padded; None when there are none.
-fn log_bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo.is_finite() && hi > 0.0 {
-        Some((lo / 1.5, hi * 1.5))
-    } else {
-        None
-    }
-}
-
-/// One curve of a panel: legend, values, colour.
-type Curve<'a> = (&'a str, &'a Vec<f64>, RGBColor);
-
-/// Three panels: |F/y_cat| (N/m, log), |y_h/y_cat| and |y_f/y_cat| (log),
-/// and the three phases (deg), all against frequency on a log axis.
+/// The Bode figure ([`pancat_studies::figures::bode`], the drawing the
+/// studies' Bode figures use): |F/y_cat| and the masses' |y/y_cat| in dB,
+/// and the unwrapped phases, written by the CLI's safe writer.
 fn bode_plot(r: &FreqReport, path: &Path) -> anyhow::Result<()> {
-    let mut svg = String::new();
-    draw_bode(r, &mut svg)?;
-    super::write_atomic(path, svg.as_bytes())
-}
-
-/// Draws the Bode plot of [`bode_plot`] into `svg`.
-fn draw_bode(r: &FreqReport, svg: &mut String) -> anyhow::Result<()> {
     let rows = &r.response.rows;
     if rows.len() < 2 {
         bail!("--plot needs at least two frequencies");
     }
-    let f: Vec<f64> = rows.iter().map(|x| x.frequency_hz).collect();
-    let (fmin, fmax) = f
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-    if fmin >= fmax {
-        bail!("--plot needs at least two different frequencies");
-    }
-    let draw_err = |e: &dyn std::fmt::Display| anyhow::anyhow!("plot: {e}");
-    let root = SVGBackend::with_string(svg, (900, 1000)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let title = format!(
-        "{}: response to catenary height (k_c = {})",
-        r.pantograph,
-        r.catenary_spring
-            .map_or_else(|| "none".to_string(), |k| format!("{k:.0} N/m"))
-    );
-    let root = root
-        .titled(&title, ("sans-serif", 20))
-        .map_err(|e| draw_err(&e))?;
-    let panels = root.split_evenly((3, 1));
-
-    let force: Vec<f64> = rows.iter().map(|x| x.contact_force.magnitude).collect();
-    let head: Vec<f64> = rows.iter().map(|x| x.head.magnitude).collect();
-    let frame: Vec<f64> = rows.iter().map(|x| x.frame.magnitude).collect();
-    let magnitude_panels: [(&str, Vec<Curve>); 2] = [
-        ("|F/y_cat|, N/m", vec![("contact force", &force, RED)]),
-        (
-            "|y/y_cat|, m/m",
-            vec![("head", &head, BLUE), ("frame", &frame, GREEN)],
-        ),
-    ];
-    for (area, (label, series)) in panels.iter().zip(magnitude_panels) {
-        let Some((lo, hi)) = log_bounds(series.iter().flat_map(|s| s.1.iter().copied())) else {
-            continue; // nothing positive to draw (e.g. k_eff = 0)
-        };
-        let mut chart = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .build_cartesian_2d((fmin..fmax).log_scale(), (lo..hi).log_scale())
-            .map_err(|e| draw_err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency, Hz")
-            .y_desc(label)
-            .draw()
-            .map_err(|e| draw_err(&e))?;
-        for (name, ys, color) in series {
-            chart
-                .draw_series(LineSeries::new(
-                    f.iter().zip(ys.iter()).map(|(&x, &y)| (x, y.max(lo))),
-                    color.stroke_width(2),
-                ))
-                .map_err(|e| draw_err(&e))?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| draw_err(&e))?;
-    }
-
-    let phases = [
-        (
-            "contact force",
-            r.response.unwrapped_phase_deg(|x| &x.contact_force),
-            RED,
-        ),
-        ("head", r.response.unwrapped_phase_deg(|x| &x.head), BLUE),
-        ("frame", r.response.unwrapped_phase_deg(|x| &x.frame), GREEN),
-    ];
-    let (plo, phi) = phases
-        .iter()
-        .flat_map(|p| p.1.iter().copied())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    let (plo, phi) = (
-        (plo / 45.0).floor() * 45.0 - 10.0,
-        (phi / 45.0).ceil() * 45.0 + 10.0,
-    );
-    let mut chart = ChartBuilder::on(&panels[2])
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(70)
-        .build_cartesian_2d((fmin..fmax).log_scale(), plo..phi)
-        .map_err(|e| draw_err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("frequency, Hz")
-        .y_desc("phase, deg")
-        .draw()
-        .map_err(|e| draw_err(&e))?;
-    for (name, ys, color) in phases {
-        chart
-            .draw_series(LineSeries::new(
-                f.iter().copied().zip(ys),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| draw_err(&e))?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| draw_err(&e))?;
-    root.present().map_err(|e| draw_err(&e))?;
-    Ok(())
+    let bode = pancat_studies::figures::bode::freq_report_bode(r);
+    let svg = pancat_studies::figures::bode::bode_svg(&bode)
+        .map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
+    super::write_atomic(path, svg.as_bytes())
 }

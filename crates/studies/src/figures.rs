@@ -11,10 +11,13 @@
 //! * `snapshots` — contact-wire shapes at `times`, `per_figure` to a file
 //!   (`file` gets `-1`, `-2`, ... before `.svg`), with the pantographs'
 //!   positions as dashed lines and the towers in grey;
-//! * `sweep` — a column against a numeric axis, ours as a line and the
-//!   thesis's values as dots, one line per level of `series`;
-//! * `bode` — |F/y_cat| against frequency (log–log) for the selected rows
-//!   of a frequency study, with the thesis's values as dots;
+//! * `sweep` — a column against a numeric axis, ours as a line with an
+//!   open circle at each computed point (a convergence study's M, …) and
+//!   the thesis's values as filled dots, one line per level of `series`;
+//! * `bode` — |F/y_cat| in dB re 1 N/m and its phase (unwrapped, deg)
+//!   against frequency (log axis) for the selected rows of a frequency
+//!   study, with the thesis's values as dots ([`bode`], the drawing
+//!   `pancat freq --plot` shares);
 //! * `stiffness` — the static stiffness of the contact wire over the
 //!   middle span of each selected row's catenary (Fig. 3.7);
 //! * `histogram` — the distribution of a column over the rows (the samples
@@ -29,6 +32,7 @@
 //! `rows` selects rows by axis labels (`[{ "speed": "170" }]`, any of the
 //! selectors matching); empty: every row.
 
+pub mod bode;
 mod charts;
 mod histogram;
 mod plot;

@@ -1,10 +1,11 @@
-//! Sweep, Bode and stiffness figures.
+//! Sweep, Bode and stiffness figures (a Bode figure's drawing: [`super::bode`]).
 
 use std::path::{Path, PathBuf};
 
 use pancat_sim::linear::{middle_span, Frequencies, LinearModel};
 use pancat_sim::Pantograph;
 
+use super::bode::{bode_svg, contact_force_curve, Bode, BodePanel};
 use super::plot::{Plot, Series, Style};
 use super::{legends, select, system_spec_of, write_svg, FigureSpec};
 use crate::analyses::{AnalysisSpec, ModesCache};
@@ -12,7 +13,8 @@ use crate::error::StudyError;
 use crate::points::Resolved;
 use crate::tables::ResultTable;
 
-/// Draws a `sweep` figure.
+/// Draws a `sweep` figure: ours as a line with an open circle at each
+/// computed point, the thesis's values as filled dots.
 pub(super) fn sweep(
     f: &FigureSpec,
     resolved: &Resolved,
@@ -101,7 +103,7 @@ pub(super) fn sweep(
         plot.series.push(Series {
             name: name("ours"),
             points: ours,
-            style: Style::Line,
+            style: Style::LineMarkers,
             color: gi,
         });
         if !thesis.is_empty() {
@@ -116,7 +118,8 @@ pub(super) fn sweep(
     Ok(vec![write_svg(dir, file, &plot)?])
 }
 
-/// Draws a `bode` figure.
+/// Draws a `bode` figure: |F/y_cat| in dB re 1 N/m with the thesis's
+/// values as dots, and the phases ([`super::bode`]).
 pub(super) fn bode(
     f: &FigureSpec,
     resolved: &Resolved,
@@ -136,15 +139,12 @@ pub(super) fn bode(
     };
     let rows = select(resolved, rows)?;
     let names = legends(resolved, &rows);
-    let mut plot = Plot {
-        title: title.clone(),
-        x_label: "frequency (Hz)".into(),
-        y_label: "contact force per unit wire displacement |F/y| (N/m)".into(),
-        log_x: true,
-        log_y: true,
-        ..Default::default()
+    let mut panel = BodePanel {
+        quantity: "|F/y_cat|".into(),
+        unit: "N/m".into(),
+        curves: Vec::new(),
     };
-    for (c, (&r, name)) in rows.iter().zip(&names).enumerate() {
+    for (&r, name) in rows.iter().zip(&names) {
         let p = &resolved.points[r];
         let AnalysisSpec::Frequency {
             catenary_spring,
@@ -176,17 +176,8 @@ pub(super) fn bode(
                 points: 300,
             })
             .map_err(fig)?;
-        plot.series.push(Series {
-            name: name.clone(),
-            points: resp
-                .rows
-                .iter()
-                .map(|r| (r.frequency_hz, r.contact_force.magnitude))
-                .collect(),
-            style: Style::Line,
-            color: c,
-        });
-        let thesis: Vec<(f64, f64)> = table.rows[r]
+        let mut curve = contact_force_curve(name, &resp);
+        curve.reference = table.rows[r]
             .cells
             .iter()
             .zip(
@@ -202,16 +193,17 @@ pub(super) fn bode(
                 ))
             })
             .collect();
-        if !thesis.is_empty() {
-            plot.series.push(Series {
-                name: format!("thesis, {name}"),
-                points: thesis,
-                style: Style::Markers,
-                color: c,
-            });
-        }
+        curve.reference_name = format!("thesis, {name}");
+        panel.curves.push(curve);
     }
-    Ok(vec![write_svg(dir, file, &plot)?])
+    let svg = bode_svg(&Bode {
+        title: title.clone(),
+        panels: vec![panel],
+    })
+    .map_err(|e| e.context(file))?;
+    let path = dir.join(file);
+    crate::output::write_atomic(&path, svg.as_bytes())?;
+    Ok(vec![path])
 }
 
 /// Draws a `stiffness` figure.

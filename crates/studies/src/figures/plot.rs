@@ -1,5 +1,11 @@
-//! A small line-plot description and its SVG rendering with plotters.
+//! A small line-plot description and its SVG rendering with plotters:
+//! the one drawing layer of pancat's figures (the studies' and `pancat
+//! freq --plot`'s). A [`Plot`] is one panel; [`render`] draws one,
+//! [`render_panels`] stacks several under one title (a Bode figure).
+//! What a new kind of mark needs: a field on [`Plot`] (positions in the
+//! axis's unit) and its drawing in `chart`.
 
+use plotters::coord::combinators::{BindKeyPoints, LogCoord, WithKeyPoints};
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -20,6 +26,9 @@ pub enum Style {
     Dashed,
     /// Filled circles (e.g. the thesis's values).
     Markers,
+    /// A solid line with an open circle at each point (computed points
+    /// joined, e.g. a convergence sweep).
+    LineMarkers,
 }
 
 /// One series of a plot.
@@ -48,8 +57,12 @@ pub struct Plot {
     pub series: Vec<Series>,
     /// Vertical dashed lines (x, palette index): pantograph positions.
     pub vlines: Vec<(f64, usize)>,
-    /// Vertical grey lines: towers.
+    /// Vertical dark grey lines: towers (supports).
     pub towers: Vec<f64>,
+    /// Short grey ticks up from the x axis: droppers.
+    pub ticks: Vec<f64>,
+    /// X range to show at least (e.g. the same range on stacked panels).
+    pub x_include: Vec<f64>,
     /// Logarithmic x axis.
     pub log_x: bool,
     /// Logarithmic y axis.
@@ -175,33 +188,96 @@ pub fn render(plot: &Plot) -> Result<String, StudyError> {
     {
         let root = SVGBackend::with_string(&mut buf, (900, 540)).into_drawing_area();
         root.fill(&WHITE).map_err(figure)?;
-        let xs = plot
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0));
-        let (x0, x1) = extent(xs.chain(plot.vlines.iter().map(|v| v.0)), plot.log_x);
-        let ys = plot
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1));
-        let (y0, y1) = bounds(ys.chain(plot.y_include.iter().copied()), plot.log_y);
-        // Headroom for the legend, top right.
-        let rows = plot.series.len() as f64;
-        let room = (0.06 + 0.045 * rows).min(0.45);
-        let y1 = if plot.log_y {
-            y1 * (y1 / y0).powf(room)
-        } else {
-            y1 + room * (y1 - y0)
-        };
-        match (plot.log_x, plot.log_y) {
-            (false, false) => chart(&root, plot, x0..x1, y0..y1),
-            (true, false) => chart(&root, plot, (x0..x1).log_scale(), y0..y1),
-            (false, true) => chart(&root, plot, x0..x1, (y0..y1).log_scale()),
-            (true, true) => chart(&root, plot, (x0..x1).log_scale(), (y0..y1).log_scale()),
-        }?;
+        panel(&root, plot)?;
         root.present().map_err(figure)?;
     }
     Ok(buf)
+}
+
+/// Renders `panels` one above the other, `height` pixels each, under
+/// `title` (the panels' own titles are drawn too, when not empty).
+pub fn render_panels(title: &str, panels: &[Plot], height: u32) -> Result<String, StudyError> {
+    let mut buf = String::new();
+    {
+        let n = panels.len().max(1);
+        let size = (900, height * n as u32 + 40);
+        let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(figure)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(figure)?;
+        for (area, plot) in root.split_evenly((n, 1)).iter().zip(panels) {
+            panel(area, plot)?;
+        }
+        root.present().map_err(figure)?;
+    }
+    Ok(buf)
+}
+
+/// Draws one panel into `area`.
+fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, plot: &Plot) -> Result<(), StudyError> {
+    let root = area;
+    let xs = plot
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0));
+    let xs = xs
+        .chain(plot.vlines.iter().map(|v| v.0))
+        .chain(plot.x_include.iter().copied());
+    let (x0, x1) = extent(xs, plot.log_x);
+    let ys = plot
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1));
+    let (y0, y1) = bounds(ys.chain(plot.y_include.iter().copied()), plot.log_y);
+    // Headroom for the legend, top right.
+    let rows = plot.series.len() as f64;
+    let room = (0.06 + 0.045 * rows).min(0.45);
+    let y1 = if plot.log_y {
+        y1 * (y1 / y0).powf(room)
+    } else {
+        y1 + room * (y1 - y0)
+    };
+    match (plot.log_x, plot.log_y) {
+        (false, false) => chart(root, plot, x0..x1, y0..y1),
+        (true, false) => chart(root, plot, log_axis(x0, x1), y0..y1),
+        (false, true) => chart(root, plot, x0..x1, log_axis(y0, y1)),
+        (true, true) => chart(root, plot, log_axis(x0, x1), log_axis(y0, y1)),
+    }
+}
+
+/// A logarithmic axis from `lo` to `hi` (> 0) with grid lines at 1, 2
+/// and 5 times each power of ten inside it (only the powers when it spans
+/// more than four decades), and light ones at 1…9 times them: labels below
+/// the first power of ten too (0.5 on 0.5–10 Hz), which plotters' own log
+/// axis leaves out.
+fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    let (mut bold, mut light) = (Vec::new(), Vec::new());
+    let first = lo.log10().floor() as i32;
+    let last = hi.log10().ceil() as i32;
+    let nice: &[f64] = if last - first > 4 {
+        &[1.0]
+    } else {
+        &[1.0, 2.0, 5.0]
+    };
+    for e in first..=last {
+        for m in 1..10 {
+            // m·10^e, correctly rounded (0.3, not 3 × 0.1).
+            let v = if e < 0 {
+                f64::from(m) / 10f64.powi(-e)
+            } else {
+                f64::from(m) * 10f64.powi(e)
+            };
+            if (lo..=hi).contains(&v) {
+                light.push(v);
+                if nice.contains(&f64::from(m)) {
+                    bold.push(v);
+                }
+            }
+        }
+    }
+    (lo..hi)
+        .log_scale()
+        .with_key_points(bold)
+        .with_light_points(light)
 }
 
 fn chart<X, Y>(
@@ -217,8 +293,11 @@ where
     Y::CoordDescType: ValueFormatter<f64>,
 {
     let err = |e: DrawingAreaErrorKind<std::io::Error>| figure(e);
-    let mut c = ChartBuilder::on(root)
-        .caption(&plot.title, ("sans-serif", 20))
+    let mut builder = ChartBuilder::on(root);
+    if !plot.title.is_empty() {
+        builder.caption(&plot.title, ("sans-serif", 20));
+    }
+    let mut c = builder
         .margin(14)
         .x_label_area_size(48)
         .y_label_area_size(72)
@@ -248,8 +327,22 @@ where
     for &t in &plot.towers {
         c.draw_series(std::iter::once(PathElement::new(
             vec![(t, ylo), (t, yhi)],
-            RGBColor(170, 170, 170).stroke_width(1),
+            RGBColor(110, 110, 110).stroke_width(1),
         )))
+        .map_err(err)?;
+    }
+    if !plot.ticks.is_empty() {
+        let top = if plot.log_y {
+            ylo * (yhi / ylo).powf(0.03)
+        } else {
+            ylo + 0.03 * (yhi - ylo)
+        };
+        c.draw_series(plot.ticks.iter().map(|&t| {
+            PathElement::new(
+                vec![(t, ylo), (t, top)],
+                RGBColor(120, 120, 120).stroke_width(1),
+            )
+        }))
         .map_err(err)?;
     }
     for &(xv, k) in &plot.vlines {
@@ -291,6 +384,25 @@ where
                 .map_err(err)?
                 .label(s.name.as_str())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled())),
+            Style::LineMarkers => {
+                c.draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    col.stroke_width(2),
+                ))
+                .map_err(err)?;
+                c.draw_series(
+                    s.points
+                        .iter()
+                        .map(|&p| Circle::new(p, 3, col.stroke_width(2))),
+                )
+                .map_err(err)?
+                .label(s.name.as_str())
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (20, 0)], col.stroke_width(2))
+                        + Circle::new((10, 0), 3, col.stroke_width(2))
+                })
+            }
         };
     }
     if !plot.series.is_empty() {
@@ -336,8 +448,23 @@ mod tests {
         };
         let svg = render(&plot).unwrap();
         assert!(svg.starts_with("<svg"));
+        let two = render_panels("both", &[plot.clone(), plot.clone()], 300).unwrap();
+        assert_eq!(two.matches("time (s)").count(), 2);
         assert!(svg.contains("time (s)"));
         assert_eq!(tick(0.5), "0.5");
         assert_eq!(tick(20000.0), "20000");
+    }
+
+    #[test]
+    fn log_axes_have_grid_lines_below_the_first_power_of_ten() {
+        let axis = log_axis(0.3, 20.0);
+        assert_eq!(axis.bold_points(), &[0.5, 1.0, 2.0, 5.0, 10.0, 20.0]);
+        assert_eq!(axis.light_points().first(), Some(&0.3));
+        assert_eq!(axis.light_points().len(), 7 + 9 + 2);
+        // Over more than four decades: the powers of ten only.
+        assert_eq!(
+            log_axis(0.05, 2000.0).bold_points(),
+            &[0.1, 1.0, 10.0, 100.0, 1000.0]
+        );
     }
 }
