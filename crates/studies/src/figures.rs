@@ -7,10 +7,12 @@
 //! * `history` — time histories at the contact point of the selected rows:
 //!   `quantity` `contact_force` (N), `displacement` (catenary, head and
 //!   frame, cm), `actuator_force` (N) or `control_force` (actuator force
-//!   plus the uplift force, N);
+//!   plus the uplift force, N), with the times the pantographs pass under
+//!   a support (tower or steady arm) and a dropper marked
+//!   (`figures/time.rs`);
 //! * `snapshots` — contact-wire shapes at `times`, `per_figure` to a file
 //!   (`file` gets `-1`, `-2`, ... before `.svg`), with the pantographs'
-//!   positions as dashed lines and the towers in grey;
+//!   positions as dashed lines and the towers in dark grey;
 //! * `sweep` — a column against a numeric axis, ours as a line with an
 //!   open circle at each computed point (a convergence study's M, …) and
 //!   the thesis's values as filled dots, one line per level of `series`;
