@@ -192,7 +192,7 @@ fn mark_passages(plot: &mut Plot, passages: &[(usize, Passages)]) {
         }
         if !plot.vlines.is_empty() {
             plot.x_label
-                .push_str("; dashed lines: each pantograph under a support");
+                .push_str("; dashed lines: under a support, in the colour of the line");
         }
     }
 }
