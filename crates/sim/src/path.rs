@@ -239,18 +239,20 @@ impl PathCursor {
         self.points == 2 * sys.steps + 1 && self.shared.as_ref().is_none_or(|p| p.key.is_of(sys))
     }
 
-    /// Points j, j + 1 and j + 2 (a step's start, middle and end), each
-    /// [`PathCursor::stride`] blocks; `None` past the path's end.
+    /// Points j, j + 1, j + 2 (a step's start, middle and end) and, where
+    /// the path has them, j + 3 and j + 4 (the next step's middle and end),
+    /// each [`PathCursor::stride`] blocks; `None` past the path's end.
     #[inline(always)]
     pub(crate) fn step_points<F: MulAdd>(&mut self, sys: &System, j: usize) -> Option<&[Block]> {
         if j + 2 >= self.points {
             return None;
         }
         let s = self.stride;
+        let n = (self.points - j).min(5);
         if let Some(p) = &self.shared {
-            return Some(&p.data[j * s..(j + 3) * s]);
+            return Some(&p.data[j * s..(j + n) * s]);
         }
-        if self.first == usize::MAX || j < self.first || j + 2 > self.first + CHUNK {
+        if self.first == usize::MAX || j < self.first || j + n > self.first + CHUNK + 1 {
             let count = (CHUNK + 1).min(self.points - j);
             fill::<F>(
                 sys,
@@ -263,7 +265,7 @@ impl PathCursor {
             self.first = j;
         }
         let o = (j - self.first) * s;
-        Some(&self.chunk[o..o + 3 * s])
+        Some(&self.chunk[o..o + n * s])
     }
 
     /// Blocks per point.

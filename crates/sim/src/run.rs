@@ -265,7 +265,8 @@ fn simulate_n<F: crate::arith::MulAdd>(
         let t = k as f64 * dt;
         // The sample at t: from the step's first stage, or (last sample) computed here.
         if k < steps {
-            last_contacts.copy_from_slice(&rk4.begin_n::<F>(sys, t, &y, &stops, n_p, ns)[..n_p]);
+            last_contacts
+                .copy_from_slice(&rk4.begin_n::<F>(sys, t, &y, &stops, n_p, ns, k > 0)[..n_p]);
         } else {
             for (p, c) in last_contacts.iter_mut().enumerate() {
                 *c = sys.contact(p, t, &y, &mut phi);

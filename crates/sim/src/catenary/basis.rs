@@ -119,20 +119,30 @@ impl ContactBasis {
         let (mt, w) = (self.m_terms, self.width);
         let np = xs.len().min(GROUP);
         let sines = &mut sines[..mt * GROUP];
+        // The points' recurrences side by side (independent chains, so they
+        // pipeline); each point's arithmetic is its own.
+        let mut theta = [0.0; GROUP];
+        let (mut s1, mut c1) = ([0.0; GROUP], [0.0; GROUP]);
         for (p, &x) in xs[..np].iter().enumerate() {
-            let theta = std::f64::consts::PI * x / self.length;
-            let (s1, c1) = theta.sin_cos();
-            let (mut s, mut c) = (0.0, 0.0);
-            for m in 0..mt {
-                if m % RESEED == 0 {
-                    (s, c) = ((m + 1) as f64 * theta).sin_cos();
-                } else {
-                    let next = s * c1 + c * s1;
-                    c = c * c1 - s * s1;
-                    s = next;
+            theta[p] = std::f64::consts::PI * x / self.length;
+            (s1[p], c1[p]) = theta[p].sin_cos();
+        }
+        let (mut s, mut c) = ([0.0; GROUP], [0.0; GROUP]);
+        for m in 0..mt {
+            if m == 0 {
+                (s, c) = (s1, c1);
+            } else if m % RESEED == 0 {
+                for p in 0..np {
+                    (s[p], c[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
                 }
-                sines[m * GROUP + p] = s;
+            } else {
+                for p in 0..np {
+                    let next = s[p] * c1[p] + c[p] * s1[p];
+                    c[p] = c[p] * c1[p] - s[p] * s1[p];
+                    s[p] = next;
+                }
             }
+            sines[m * GROUP..m * GROUP + np].copy_from_slice(&s[..np]);
         }
         for p in np..GROUP {
             for m in 0..mt {

@@ -45,6 +45,8 @@ use crate::pantograph::{Stop, MAX_STATES};
 use crate::path::{point_time, PathCursor};
 use crate::system::System;
 
+mod onepass;
+
 /// One pantograph's states or their derivatives (the first
 /// [`crate::Pantograph::n_states`] entries are used).
 type Pant = [f64; MAX_STATES];
@@ -180,6 +182,12 @@ pub struct Rk4 {
     dwire: Vec<f64>,
     dforce: Vec<f64>,
     dacc: Vec<Block>,
+    /// The one-pass step's dot products ([`onepass`]) and the path point
+    /// whose step they are for.
+    red: onepass::Reduction,
+    red_at: Option<usize>,
+    /// Each stage's contact forces (one-pass step), N.
+    stage_forces: [[f64; 2]; 4],
 }
 
 impl Default for PantScratch {
@@ -276,6 +284,9 @@ impl Rk4 {
             dwire: vec![0.0; slack_droppers(system)],
             dforce: vec![0.0; slack_droppers(system)],
             dacc: vec![[0.0; LANES]; slack_droppers(system)],
+            red: onepass::Reduction::default(),
+            red_at: None,
+            stage_forces: [[0.0; 2]; 4],
         }
     }
 
@@ -306,7 +317,7 @@ impl Rk4 {
             unsafe { self.begin_fused(sys, t, y, stops) }
         } else {
             let n_p = self.force.len();
-            self.begin_n::<crate::arith::Plain>(sys, t, y, stops, n_p, 0)
+            self.begin_n::<crate::arith::Plain>(sys, t, y, stops, n_p, 0, false)
         }
     }
 
@@ -330,7 +341,7 @@ impl Rk4 {
         stops: &[Stop],
     ) -> &[Option<(f64, f64)>] {
         let n_p = self.force.len();
-        self.begin_n::<crate::arith::Fused>(sys, t, y, stops, n_p, 0)
+        self.begin_n::<crate::arith::Fused>(sys, t, y, stops, n_p, 0, false)
     }
 
     #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
@@ -368,7 +379,7 @@ impl Rk4 {
         stops: &mut [Stop],
     ) {
         dispatch!(sys, self.force.len(), |n_p, ns| {
-            self.begin_n::<F>(sys, t, y, stops, n_p, ns);
+            self.begin_n::<F>(sys, t, y, stops, n_p, ns, false);
             self.complete_n::<F>(sys, t, dt, y, stops, n_p, ns);
         })
     }
@@ -423,7 +434,9 @@ impl Rk4 {
     /// sample at `t` without evaluating it again. Must be followed by
     /// [`Rk4::complete_n`] with the same arguments. `n_p` and `ns`: the
     /// system's number of pantographs and their number of states (0: each
-    /// its own), constants where the caller has them.
+    /// its own), constants where the caller has them. `carried`: `y` is
+    /// exactly what the last [`Rk4::complete_n`] left (the driver's loop),
+    /// so the dot products that pass computed for this step hold.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn begin_n<F: MulAdd>(
@@ -434,34 +447,58 @@ impl Rk4 {
         stops: &[Stop],
         n_p: usize,
         ns: usize,
+        carried: bool,
     ) -> &[Option<(f64, f64)>] {
-        self.at = Self::grid_point(sys, t).filter(|_| self.path.fits(sys));
+        self.at =
+            Self::grid_point(sys, t).filter(|&j| j + 2 <= 2 * sys.steps && self.path.fits(sys));
+        if !carried {
+            self.red_at = None;
+        }
         if self.at.is_none() {
             self.own_point::<F>(sys, 0, t, n_p);
         }
         self.points[0].set(sys, t, n_p);
         let stride = self.path.stride();
-        let path = match self.at {
+        let at = self.at;
+        let path = match at {
             Some(j) => self.path.step_points::<F>(sys, j).unwrap_or(&[]),
             None => &[],
         };
+        let nb = self.modal.len();
         let shapes = Shapes {
-            phi: Self::phi(
-                path,
-                &self.own,
-                self.at.filter(|_| !path.is_empty()),
-                stride,
-                0,
-            ),
+            phi: Self::phi(path, &self.own, at, stride, 0),
             width: self.width,
-            nb: self.modal.len(),
+            nb,
             rest: sys.modes.has_static_profile(),
             point: &self.points[0],
         };
-        let nb = self.modal.len();
-        let z = &y[..nb * LANES].as_chunks::<LANES>().0;
-        for (p, wire) in self.wire[..n_p].iter_mut().enumerate() {
-            *wire = dot::<F>(shapes.of(p), z);
+        let (z, zd) = y[..2 * nb * LANES].split_at(nb * LANES);
+        let (z, zd) = (z.as_chunks::<LANES>().0, zd.as_chunks::<LANES>().0);
+        let one_pass = at.is_some() && sys.slack.is_none() && n_p <= 2;
+        if one_pass {
+            let j = at.unwrap_or(0);
+            if self.red_at != Some(j) {
+                let view = |i: usize, p: usize| &path[i * stride + p * self.width..][..nb];
+                self.red = match n_p {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+                    1 if F::FUSED => unsafe {
+                        onepass::avx2::reduce(&modal_view(sys, nb, view, [0, 1, 2]), z, zd)
+                    },
+                    1 => onepass::reduce::<F, 1>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
+                    _ => onepass::reduce::<F, 2>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
+                };
+                self.red_at = Some(j);
+            }
+            for p in 0..n_p {
+                self.wire[p] = self.red.start(p);
+            }
+        } else {
+            for (p, wire) in self.wire[..n_p].iter_mut().enumerate() {
+                *wire = dot::<F>(shapes.of(p), z);
+            }
+        }
+        for p in 0..n_p {
             self.rest[p] = shapes.wire(p, 0.0);
         }
         if let Some(sl) = &sys.slack {
@@ -535,34 +572,127 @@ impl Rk4 {
             rest,
             point: &points[i],
         });
+        let one_pass = at.is_some() && self.red_at == at && sys.slack.is_none() && n_p <= 2;
+        let mut end_wire = None;
         {
             let (modal, pant_states) = y.split_at_mut(sys.pantograph_offset(0));
             let (z, zd) = modal.split_at_mut(nb * LANES);
-            let mut st = StageArgs {
-                sys,
-                stops,
-                z: z.as_chunks_mut::<LANES>().0,
-                zd: zd.as_chunks_mut::<LANES>().0,
-                pant_states,
-                modal: &mut self.modal,
-                pants: &mut self.pants,
-                force: &mut self.force,
-                wire: &mut self.wire,
-                acc: &mut self.acc,
-                dwire: &mut self.dwire,
-                dforce: &mut self.dforce,
-                dacc: &mut self.dacc,
-                h: dt,
-                n_p,
-                ns,
-            };
-            // Written out stage by stage so that each pass is compiled for its stage.
-            stage::<F>(Pass::First, &mut st, &shapes[0], &shapes[1]);
-            stage::<F>(Pass::Second, &mut st, &shapes[1], &shapes[1]);
-            stage::<F>(Pass::Third, &mut st, &shapes[1], &shapes[2]);
-            stage::<F>(Pass::Last, &mut st, &shapes[2], &shapes[2]);
+            let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
+            if one_pass {
+                let j = at.unwrap_or(0);
+                let f = &mut self.stage_forces;
+                f[0][..n_p].copy_from_slice(&self.force[..n_p]);
+                let steps = [
+                    (Pass::First, 0.5 * dt, &shapes[1]),
+                    (Pass::Second, 0.5 * dt, &shapes[1]),
+                    (Pass::Third, dt, &shapes[2]),
+                ];
+                for (s, (pass, a, next)) in steps.into_iter().enumerate() {
+                    pantograph_rk(pass, a, sys, pant_states, &mut self.pants, n_p, ns);
+                    for p in 0..n_p {
+                        self.wire[p] = self.red.wire(p, s + 1, dt, f, n_p);
+                    }
+                    pantograph_stage(
+                        sys,
+                        stops,
+                        next,
+                        &self.wire,
+                        &mut self.pants,
+                        &mut self.force,
+                        None,
+                        n_p,
+                        ns,
+                    );
+                    f[s + 1][..n_p].copy_from_slice(&self.force[..n_p]);
+                }
+                pantograph_rk(
+                    Pass::Last,
+                    dt / 6.0,
+                    sys,
+                    pant_states,
+                    &mut self.pants,
+                    n_p,
+                    ns,
+                );
+                let view = |i: usize, p: usize| &path[i * stride + p * width..][..nb];
+                let has_next = path.len() >= 5 * stride;
+                let next = match n_p {
+                    1 => {
+                        let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
+                        let nx = has_next.then(|| ([view(3, 0)], [view(4, 0)]));
+                        #[cfg(target_arch = "x86_64")]
+                        if F::FUSED {
+                            // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+                            unsafe { onepass::avx2::update(&m, nx, z, zd, dt, f) }
+                        } else {
+                            onepass::update::<F, 1>(&m, nx, z, zd, dt, f)
+                        }
+                        #[cfg(not(target_arch = "x86_64"))]
+                        onepass::update::<F, 1>(&m, nx, z, zd, dt, f)
+                    }
+                    _ => {
+                        let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
+                        let nx =
+                            has_next.then(|| ([view(3, 0), view(3, 1)], [view(4, 0), view(4, 1)]));
+                        onepass::update::<F, 2>(&m, nx, z, zd, dt, f)
+                    }
+                };
+                match next {
+                    Some(r) => {
+                        self.red = r;
+                        self.red_at = Some(j + 2);
+                        end_wire = Some(r);
+                    }
+                    None => self.red_at = None,
+                }
+            } else {
+                self.red_at = None;
+                let mut st = StageArgs {
+                    sys,
+                    stops,
+                    z,
+                    zd,
+                    pant_states,
+                    modal: &mut self.modal,
+                    pants: &mut self.pants,
+                    force: &mut self.force,
+                    wire: &mut self.wire,
+                    acc: &mut self.acc,
+                    dwire: &mut self.dwire,
+                    dforce: &mut self.dforce,
+                    dacc: &mut self.dacc,
+                    h: dt,
+                    n_p,
+                    ns,
+                };
+                // Written out stage by stage so that each pass is compiled for its stage.
+                stage::<F>(Pass::First, &mut st, &shapes[0], &shapes[1]);
+                stage::<F>(Pass::Second, &mut st, &shapes[1], &shapes[1]);
+                stage::<F>(Pass::Third, &mut st, &shapes[1], &shapes[2]);
+                stage::<F>(Pass::Last, &mut st, &shapes[2], &shapes[2]);
+            }
         }
-        update_stops::<F>(sys, y, stops, &shapes[2], n_p);
+        update_stops::<F>(sys, y, stops, &shapes[2], end_wire.as_ref(), n_p);
+    }
+}
+
+/// The modes' data of a one-pass step: `view(i, p)` gives pantograph `p`'s
+/// shapes at path point i of the step; `points` are the step's start,
+/// middle and end.
+#[inline(always)]
+fn modal_view<'a, const NP: usize>(
+    sys: &'a System,
+    nb: usize,
+    view: impl Fn(usize, usize) -> &'a [Block],
+    points: [usize; 3],
+) -> onepass::Modal<'a, NP> {
+    onepass::Modal {
+        k: &sys.stiffness[..nb],
+        c: &sys.damping[..nb],
+        q: &sys.sag_force[..nb],
+        p1: std::array::from_fn(|p| view(points[0], p)),
+        pm: std::array::from_fn(|p| view(points[1], p)),
+        pe: std::array::from_fn(|p| view(points[2], p)),
     }
 }
 
@@ -648,6 +778,7 @@ fn update_stops<F: MulAdd>(
     y: &mut [f64],
     stops: &mut [Stop],
     end: &Shapes,
+    carried: Option<&onepass::Reduction>,
     n_p: usize,
 ) {
     let nb = end.nb;
@@ -656,7 +787,11 @@ fn update_stops<F: MulAdd>(
             continue;
         }
         let z = y[..nb * LANES].as_chunks::<LANES>().0;
-        let y_cat = end.wire(p, dot::<F>(end.of(p), z));
+        let modal = match carried {
+            Some(r) => r.start(p),
+            None => dot::<F>(end.of(p), z),
+        };
+        let y_cat = end.wire(p, modal);
         let off = sys.pantograph_offset(p);
         let compression =
             contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);

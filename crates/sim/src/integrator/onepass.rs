@@ -1,0 +1,471 @@
+//! The one-pass step for one or two pantographs without slack droppers
+//! (the thesis's systems and most searches).
+//!
+//! For the uncoupled modal oscillators z̈ = a(z, ż) + Σ_p F_p φ_p, every
+//! stage state of RK4 is a linear combination of the step's start (z, ż)
+//! and the earlier stages' contact forces. So the wire displacement each
+//! stage needs at each pantograph is a combination of a few dot products
+//! over the modes taken at the step's start ([`Reduction`]), with the
+//! stages' forces as coefficients:
+//!
+//! ```text
+//! a0 = q − k z − c ż,  b0 = k ż + c a0,  a1 = a0 + Σ F1 φ1      (k = ω², c = 2ζω)
+//! w1 = φ1·z
+//! w2 = φm·z + h/2 φm·ż
+//! w3 = w2 + h²/4 (φm·a0 + Σ_q F1q φm·φ1q)
+//! w4 = φe·z + h φe·ż + h²/2 (φe·a0 − h/2 φe·b0 − h/2 Σ_q F1q φe·(c φ1q) + Σ_q F2q φe·φmq)
+//! ```
+//!
+//! (φ1, φm, φe: the shapes at the step's start, middle and end). The
+//! pantographs' stages are solved with these, and then **one** pass over the
+//! modes forms the four stage accelerations and the update
+//! `z + h ż + h²/6 (a1 + a2 + a3)`, `ż + h/6 (a1 + 2(a2 + a3) + a4)`, and, in
+//! the same pass, the next step's dot products. It is textbook RK4 to
+//! rounding (the test `fused_steps_match_textbook_rk4`), with no scratch
+//! per mode.
+
+// Lane loops index several arrays in step; indices say that most plainly.
+#![allow(clippy::needless_range_loop)]
+
+use crate::arith::MulAdd;
+use crate::catenary::basis::{Block, LANES};
+
+/// The dot products over the modes at a step's start that give every
+/// stage's wire displacement at each of up to two pantographs (see the
+/// module docs for what each is).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Reduction {
+    s1: [f64; 2],
+    m_z: [f64; 2],
+    m_zd: [f64; 2],
+    m_a: [f64; 2],
+    m_1: [[f64; 2]; 2],
+    e_z: [f64; 2],
+    e_zd: [f64; 2],
+    e_a: [f64; 2],
+    e_b: [f64; 2],
+    e_c1: [[f64; 2]; 2],
+    e_m: [[f64; 2]; 2],
+}
+
+/// [`Reduction`] while it is summed: lane-wise partial sums.
+#[derive(Clone, Copy)]
+struct Sums<const NP: usize> {
+    s1: [Block; NP],
+    m_z: [Block; NP],
+    m_zd: [Block; NP],
+    m_a: [Block; NP],
+    m_1: [[Block; NP]; NP],
+    e_z: [Block; NP],
+    e_zd: [Block; NP],
+    e_a: [Block; NP],
+    e_b: [Block; NP],
+    e_c1: [[Block; NP]; NP],
+    e_m: [[Block; NP]; NP],
+}
+
+const ZERO: Block = [0.0; LANES];
+
+impl<const NP: usize> Sums<NP> {
+    fn new() -> Self {
+        Sums {
+            s1: [ZERO; NP],
+            m_z: [ZERO; NP],
+            m_zd: [ZERO; NP],
+            m_a: [ZERO; NP],
+            m_1: [[ZERO; NP]; NP],
+            e_z: [ZERO; NP],
+            e_zd: [ZERO; NP],
+            e_a: [ZERO; NP],
+            e_b: [ZERO; NP],
+            e_c1: [[ZERO; NP]; NP],
+            e_m: [[ZERO; NP]; NP],
+        }
+    }
+
+    /// Adds one block's terms: state (z, ż), its free acceleration `a0`, the
+    /// modes' k and c, and the shapes at the three points.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add<F: MulAdd>(
+        &mut self,
+        z: Block,
+        zd: Block,
+        a0: Block,
+        k: Block,
+        c: Block,
+        p1: &[Block; NP],
+        pm: &[Block; NP],
+        pe: &[Block; NP],
+    ) {
+        let b0 = F::mul_add_block(k, zd, mul(c, a0));
+        for p in 0..NP {
+            self.s1[p] = F::mul_add_block(p1[p], z, self.s1[p]);
+            self.m_z[p] = F::mul_add_block(pm[p], z, self.m_z[p]);
+            self.m_zd[p] = F::mul_add_block(pm[p], zd, self.m_zd[p]);
+            self.m_a[p] = F::mul_add_block(pm[p], a0, self.m_a[p]);
+            self.e_z[p] = F::mul_add_block(pe[p], z, self.e_z[p]);
+            self.e_zd[p] = F::mul_add_block(pe[p], zd, self.e_zd[p]);
+            self.e_a[p] = F::mul_add_block(pe[p], a0, self.e_a[p]);
+            self.e_b[p] = F::mul_add_block(pe[p], b0, self.e_b[p]);
+            for q in 0..NP {
+                self.m_1[p][q] = F::mul_add_block(pm[p], p1[q], self.m_1[p][q]);
+                self.e_c1[p][q] = F::mul_add_block(pe[p], mul(c, p1[q]), self.e_c1[p][q]);
+                self.e_m[p][q] = F::mul_add_block(pe[p], pm[q], self.e_m[p][q]);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn finish(&self) -> Reduction {
+        let h = |b: Block| (b[0] + b[1]) + (b[2] + b[3]);
+        let mut r = Reduction::default();
+        for p in 0..NP {
+            r.s1[p] = h(self.s1[p]);
+            r.m_z[p] = h(self.m_z[p]);
+            r.m_zd[p] = h(self.m_zd[p]);
+            r.m_a[p] = h(self.m_a[p]);
+            r.e_z[p] = h(self.e_z[p]);
+            r.e_zd[p] = h(self.e_zd[p]);
+            r.e_a[p] = h(self.e_a[p]);
+            r.e_b[p] = h(self.e_b[p]);
+            for q in 0..NP {
+                r.m_1[p][q] = h(self.m_1[p][q]);
+                r.e_c1[p][q] = h(self.e_c1[p][q]);
+                r.e_m[p][q] = h(self.e_m[p][q]);
+            }
+        }
+        r
+    }
+}
+
+impl Reduction {
+    /// The modal part of pantograph `p`'s wire displacement at stage `s`
+    /// (0..4) of a step of `h`, with the stage forces so far `f` (N; `f[0]`
+    /// for stages 3 and 4, `f[1]` for stage 4).
+    #[inline(always)]
+    pub(crate) fn wire(&self, p: usize, s: usize, h: f64, f: &[[f64; 2]; 4], n_p: usize) -> f64 {
+        let h2 = 0.5 * h;
+        match s {
+            0 => self.s1[p],
+            1 => self.m_z[p] + h2 * self.m_zd[p],
+            2 => {
+                let mut a = self.m_a[p];
+                for q in 0..n_p {
+                    a += f[0][q] * self.m_1[p][q];
+                }
+                self.m_z[p] + h2 * self.m_zd[p] + 0.25 * h * h * a
+            }
+            _ => {
+                let mut a = self.e_a[p] - h2 * self.e_b[p];
+                for q in 0..n_p {
+                    a += f[1][q] * self.e_m[p][q] - h2 * f[0][q] * self.e_c1[p][q];
+                }
+                self.e_z[p] + h * self.e_zd[p] + 0.5 * h * h * a
+            }
+        }
+    }
+
+    /// The wire displacement's modal part at pantograph `p` at the step's start.
+    #[inline(always)]
+    pub(crate) fn start(&self, p: usize) -> f64 {
+        self.s1[p]
+    }
+}
+
+#[inline(always)]
+fn mul(a: Block, b: Block) -> Block {
+    std::array::from_fn(|l| a[l] * b[l])
+}
+
+#[inline(always)]
+fn neg(a: Block) -> Block {
+    std::array::from_fn(|l| -a[l])
+}
+
+/// q − k z − c ż.
+#[inline(always)]
+fn free<F: MulAdd>(q: Block, k: Block, c: Block, z: Block, zd: Block) -> Block {
+    F::mul_add_block(neg(c), zd, F::mul_add_block(neg(k), z, q))
+}
+
+/// The modes' data one pass reads: per block ω², 2ζω and the sag force,
+/// and each pantograph's shapes (exactly `nb` blocks) at the points used.
+pub(crate) struct Modal<'a, const NP: usize> {
+    pub(crate) k: &'a [Block],
+    pub(crate) c: &'a [Block],
+    pub(crate) q: &'a [Block],
+    /// Shapes at a step's start, middle and end.
+    pub(crate) p1: [&'a [Block]; NP],
+    pub(crate) pm: [&'a [Block]; NP],
+    pub(crate) pe: [&'a [Block]; NP],
+}
+
+/// The next step's middle and end shapes of each pantograph, if the path
+/// has them.
+pub(crate) type NextShapes<'a, const NP: usize> = Option<([&'a [Block]; NP], [&'a [Block]; NP])>;
+
+/// The dot products of the step starting at (z, ż) with shapes `m`.
+#[inline(always)]
+pub(crate) fn reduce<F: MulAdd, const NP: usize>(
+    m: &Modal<NP>,
+    z: &[Block],
+    zd: &[Block],
+) -> Reduction {
+    let nb = m.k.len();
+    let (z, zd, c, q) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.q[..nb]);
+    let mut sums = Sums::<NP>::new();
+    for b in 0..nb {
+        let a0 = free::<F>(q[b], m.k[b], c[b], z[b], zd[b]);
+        let p1 = std::array::from_fn(|p| m.p1[p][b]);
+        let pm = std::array::from_fn(|p| m.pm[p][b]);
+        let pe = std::array::from_fn(|p| m.pe[p][b]);
+        sums.add::<F>(z[b], zd[b], a0, m.k[b], c[b], &p1, &pm, &pe);
+    }
+    sums.finish()
+}
+
+/// The step's one pass: the update of (z, ż) by `h` with the stage forces
+/// `f` (stage s, pantograph p: `f[s][p]`, N) on this step's shapes `m`,
+/// and, if `next` has the next step's middle and end shapes (its start is
+/// this step's end), the next step's dot products.
+#[inline(always)]
+pub(crate) fn update<F: MulAdd, const NP: usize>(
+    m: &Modal<NP>,
+    next: NextShapes<NP>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    h: f64,
+    f: &[[f64; 2]; 4],
+) -> Option<Reduction> {
+    let nb = m.k.len();
+    let (z, zd, k, c, q) = (
+        &mut z[..nb],
+        &mut zd[..nb],
+        &m.k[..nb],
+        &m.c[..nb],
+        &m.q[..nb],
+    );
+    let (h2, h6, hh6) = (0.5 * h, h / 6.0, h * h / 6.0);
+    let f: [[f64; NP]; 4] = std::array::from_fn(|s| std::array::from_fn(|p| f[s][p]));
+    let mut sums = Sums::<NP>::new();
+    let (nm, ne) = match next {
+        Some((a, b)) => (a, b),
+        None => (m.pm, m.pe),
+    };
+    let with_next = next.is_some();
+    for b in 0..nb {
+        let (zb, zdb, kb, cb, qb) = (z[b], zd[b], k[b], c[b], q[b]);
+        let p1: [Block; NP] = std::array::from_fn(|p| m.p1[p][b]);
+        let pm: [Block; NP] = std::array::from_fn(|p| m.pm[p][b]);
+        let pe: [Block; NP] = std::array::from_fn(|p| m.pe[p][b]);
+        let mut a1 = free::<F>(qb, kb, cb, zb, zdb);
+        for p in 0..NP {
+            a1 = F::scale_add(f[0][p], p1[p], a1);
+        }
+        let z2 = F::scale_add(h2, zdb, zb);
+        let zd2 = F::scale_add(h2, a1, zdb);
+        let mut a2 = free::<F>(qb, kb, cb, z2, zd2);
+        for p in 0..NP {
+            a2 = F::scale_add(f[1][p], pm[p], a2);
+        }
+        let z3 = F::scale_add(h2, zd2, zb);
+        let zd3 = F::scale_add(h2, a2, zdb);
+        let mut a3 = free::<F>(qb, kb, cb, z3, zd3);
+        for p in 0..NP {
+            a3 = F::scale_add(f[2][p], pm[p], a3);
+        }
+        let z4 = F::scale_add(h, zd3, zb);
+        let zd4 = F::scale_add(h, a3, zdb);
+        let mut a4 = free::<F>(qb, kb, cb, z4, zd4);
+        for p in 0..NP {
+            a4 = F::scale_add(f[3][p], pe[p], a4);
+        }
+        let s123 = add(add(a1, a2), a3);
+        let zn = F::scale_add(hh6, s123, F::scale_add(h, zdb, zb));
+        let zdn = F::scale_add(h6, add(a4, add(s123, add(a2, a3))), zdb);
+        z[b] = zn;
+        zd[b] = zdn;
+        if with_next {
+            let a0 = free::<F>(qb, kb, cb, zn, zdn);
+            let npm = std::array::from_fn(|p| nm[p][b]);
+            let npe = std::array::from_fn(|p| ne[p][b]);
+            sums.add::<F>(zn, zdn, a0, kb, cb, &pe, &npm, &npe);
+        }
+    }
+    with_next.then(|| sums.finish())
+}
+
+#[inline(always)]
+fn add(a: Block, b: Block) -> Block {
+    std::array::from_fn(|l| a[l] + b[l])
+}
+
+/// The one-pass step for one pantograph with fused multiply–adds, written
+/// as AVX2 intrinsics: the compiler's own vectorisation of the generic
+/// [`reduce`] and [`update`] splits the blocks and spills its eleven sums.
+/// The same operations in the same order as the generic code with
+/// [`crate::arith::Fused`], so the same bits.
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2 {
+    use std::arch::x86_64::*;
+
+    use super::{Modal, Reduction};
+    use crate::catenary::basis::Block;
+
+    #[inline(always)]
+    unsafe fn ld(b: &Block) -> __m256d {
+        // SAFETY: a block is four f64; unaligned load.
+        unsafe { _mm256_loadu_pd(b.as_ptr()) }
+    }
+
+    #[inline(always)]
+    fn hsum(v: __m256d) -> f64 {
+        let mut a = [0.0; 4];
+        // SAFETY: four f64.
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
+        (a[0] + a[1]) + (a[2] + a[3])
+    }
+
+    /// The eleven sums of [`Reduction`] for one pantograph.
+    struct Sums([__m256d; 11]);
+
+    impl Sums {
+        #[inline(always)]
+        unsafe fn new() -> Self {
+            Sums([_mm256_setzero_pd(); 11])
+        }
+
+        /// As `super::Sums::add` for one pantograph.
+        #[allow(clippy::too_many_arguments)]
+        #[inline(always)]
+        unsafe fn add(
+            &mut self,
+            z: __m256d,
+            zd: __m256d,
+            a0: __m256d,
+            k: __m256d,
+            c: __m256d,
+            p1: __m256d,
+            pm: __m256d,
+            pe: __m256d,
+        ) {
+            let s = &mut self.0;
+            let b0 = _mm256_fmadd_pd(k, zd, _mm256_mul_pd(c, a0));
+            s[0] = _mm256_fmadd_pd(p1, z, s[0]);
+            s[1] = _mm256_fmadd_pd(pm, z, s[1]);
+            s[2] = _mm256_fmadd_pd(pm, zd, s[2]);
+            s[3] = _mm256_fmadd_pd(pm, a0, s[3]);
+            s[4] = _mm256_fmadd_pd(pe, z, s[4]);
+            s[5] = _mm256_fmadd_pd(pe, zd, s[5]);
+            s[6] = _mm256_fmadd_pd(pe, a0, s[6]);
+            s[7] = _mm256_fmadd_pd(pe, b0, s[7]);
+            s[8] = _mm256_fmadd_pd(pm, p1, s[8]);
+            s[9] = _mm256_fmadd_pd(pe, _mm256_mul_pd(c, p1), s[9]);
+            s[10] = _mm256_fmadd_pd(pe, pm, s[10]);
+        }
+
+        #[inline(always)]
+        fn finish(&self) -> Reduction {
+            let s = &self.0;
+            let mut r = Reduction::default();
+            r.s1[0] = hsum(s[0]);
+            r.m_z[0] = hsum(s[1]);
+            r.m_zd[0] = hsum(s[2]);
+            r.m_a[0] = hsum(s[3]);
+            r.e_z[0] = hsum(s[4]);
+            r.e_zd[0] = hsum(s[5]);
+            r.e_a[0] = hsum(s[6]);
+            r.e_b[0] = hsum(s[7]);
+            r.m_1[0][0] = hsum(s[8]);
+            r.e_c1[0][0] = hsum(s[9]);
+            r.e_m[0][0] = hsum(s[10]);
+            r
+        }
+    }
+
+    /// q − k z − c ż.
+    #[inline(always)]
+    unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
+        _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q))
+    }
+
+    /// [`super::reduce`] for one pantograph.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) unsafe fn reduce(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reduction {
+        let nb = m.k.len();
+        let (z, zd, c, q) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.q[..nb]);
+        let (p1, pm, pe) = (&m.p1[0][..nb], &m.pm[0][..nb], &m.pe[0][..nb]);
+        let mut s = Sums::new();
+        for b in 0..nb {
+            let (zb, zdb, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&m.k[b]), ld(&c[b]));
+            let a0 = free(ld(&q[b]), kb, cb, zb, zdb);
+            s.add(zb, zdb, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        }
+        s.finish()
+    }
+
+    /// [`super::update`] for one pantograph.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) unsafe fn update(
+        m: &Modal<1>,
+        next: super::NextShapes<1>,
+        z: &mut [Block],
+        zd: &mut [Block],
+        h: f64,
+        f: &[[f64; 2]; 4],
+    ) -> Option<Reduction> {
+        let nb = m.k.len();
+        let (z, zd, k, c, q) = (
+            &mut z[..nb],
+            &mut zd[..nb],
+            &m.k[..nb],
+            &m.c[..nb],
+            &m.q[..nb],
+        );
+        let (p1, pm, pe) = (&m.p1[0][..nb], &m.pm[0][..nb], &m.pe[0][..nb]);
+        let (nm, ne) = match next {
+            Some((a, b)) => (&a[0][..nb], &b[0][..nb]),
+            None => (pm, pe),
+        };
+        let sp = _mm256_set1_pd;
+        let (h2, hh, h6, hh6) = (sp(0.5 * h), sp(h), sp(h / 6.0), sp(h * h / 6.0));
+        let (f1, f2, f3, f4) = (sp(f[0][0]), sp(f[1][0]), sp(f[2][0]), sp(f[3][0]));
+        let mut s = Sums::new();
+        let with_next = next.is_some();
+        for b in 0..nb {
+            let (zb, zdb, kb, cb, qb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]), ld(&q[b]));
+            let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+            let a1 = _mm256_fmadd_pd(f1, v1, free(qb, kb, cb, zb, zdb));
+            let z2 = _mm256_fmadd_pd(h2, zdb, zb);
+            let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
+            let a2 = _mm256_fmadd_pd(f2, vm, free(qb, kb, cb, z2, zd2));
+            let z3 = _mm256_fmadd_pd(h2, zd2, zb);
+            let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
+            let a3 = _mm256_fmadd_pd(f3, vm, free(qb, kb, cb, z3, zd3));
+            let z4 = _mm256_fmadd_pd(hh, zd3, zb);
+            let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
+            let a4 = _mm256_fmadd_pd(f4, ve, free(qb, kb, cb, z4, zd4));
+            let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
+            let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
+            let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
+            let zdn = _mm256_fmadd_pd(h6, w, zdb);
+            // SAFETY: four f64 each.
+            unsafe {
+                _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
+                _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
+            }
+            if with_next {
+                let a0 = free(qb, kb, cb, zn, zdn);
+                s.add(zn, zdn, a0, kb, cb, ve, ld(&nm[b]), ld(&ne[b]));
+            }
+        }
+        with_next.then(|| s.finish())
+    }
+}
