@@ -1,22 +1,148 @@
-//! The eigenproblem K Γ = ω² M Γ of the catenary's sine-series model.
+//! The eigenproblem K Γ = ω² M Γ of the catenary's sine-series model, and
+//! the Cholesky factor of K for its static solutions.
 //!
 //! With the wires alone the mass matrix is diagonal, and the problem is
 //! the symmetric one `M^{-1/2} K M^{-1/2}` (docs/thesis.md: A.54 and A.59
 //! as printed are wrong; this is the form derived from the energies), as
-//! before point masses existed: the thesis's catenaries keep their bits.
-//! Once an element adds mass, M is full and the problem is reduced with
-//! the Cholesky factor M = L Lᵀ to the symmetric `L⁻¹ K L⁻ᵀ`, whose
-//! orthonormal eigenvectors Q give the mass-normalised modes Γ = L⁻ᵀ Q
-//! (ΓᵀMΓ = QᵀQ = I). Both forms split into the two parity blocks when the
-//! elements are placed symmetrically (see `symmetric_eigen`).
+//! before point masses existed. Once an element adds mass, M is full and
+//! the problem is reduced with the Cholesky factor M = L Lᵀ to the
+//! symmetric `L⁻¹ K L⁻ᵀ` (two triangular solves), whose orthonormal
+//! eigenvectors Q give the mass-normalised modes Γ = L⁻ᵀ Q (ΓᵀMΓ = QᵀQ = I).
+//! Both forms split into the two parity blocks when the elements are
+//! placed symmetrically (see `symmetric_eigen`); so does K's factor
+//! ([`StiffnessFactor`]).
+//!
+//! The dense linear algebra is faer's (blocked Householder
+//! tridiagonalisation, divide and conquer on the tridiagonal matrix,
+//! blocked Cholesky and triangular solves), always sequential (`Par::Seq`:
+//! the same bits at any thread count); nalgebra types at this module's
+//! boundary. A new element needs nothing here: it adds to K and M
+//! ([`super::element`]).
 
-use nalgebra::{Cholesky, DMatrix, DVector, SymmetricEigen};
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Mat, MatRef, Par};
+use nalgebra::{DMatrix, DVector};
 
+use super::element::MassMatrix;
 use super::table::zeros;
 use crate::error::SimError;
 
-/// Iteration cap for the symmetric eigen-solver (it has none by default).
-const EIGEN_MAX_ITERATIONS: usize = 100_000;
+/// Eigenvalues ω² (rad²/s², in no particular order) and mass-normalised
+/// eigenvectors (columns, ΓᵀMΓ = I; rows as in [`super::modes::energy_matrices`])
+/// of K Γ = ω² M Γ: the symmetric problem for a diagonal mass matrix, the
+/// generalised one for a full one, each on its parity blocks where the
+/// layout is symmetric. What [`super::Modes::compute`] solves; public for
+/// the benchmarks (crates/sim/benches/modes.rs).
+pub fn modal_eigen(
+    k: &DMatrix<f64>,
+    mass: &MassMatrix,
+    m_terms: usize,
+) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
+    let finite = |a: &DMatrix<f64>| a.iter().all(|v| v.is_finite());
+    let mass_finite = match mass {
+        MassMatrix::Diagonal(d) => d.iter().all(|v| v.is_finite() && *v > 0.0),
+        MassMatrix::Full(m) => finite(m),
+    };
+    if !(finite(k) && mass_finite) {
+        return Err(SimError::Numerical(
+            "catenary: the stiffness or mass matrix has an entry that is not finite (or a wire mass that is not positive)".into(),
+        ));
+    }
+    match mass {
+        MassMatrix::Diagonal(mass) => {
+            let inv_sqrt: DVector<f64> = mass.map(|m| 1.0 / m.sqrt());
+            let mut kt = k.clone();
+            for i in 0..2 * m_terms {
+                for j in 0..2 * m_terms {
+                    kt[(i, j)] *= inv_sqrt[i] * inv_sqrt[j];
+                }
+            }
+            let (values, mut vectors) = symmetric_eigen(kt, m_terms)?;
+            for (r, mut row) in vectors.row_iter_mut().enumerate() {
+                row *= inv_sqrt[r];
+            }
+            Ok((values, vectors))
+        }
+        MassMatrix::Full(mass) => generalised_eigen(k, mass, m_terms),
+    }
+}
+
+/// A faer copy of a nalgebra matrix (both column-major).
+fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
+    MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols()).to_owned()
+}
+
+/// A nalgebra copy of a faer matrix.
+fn to_nalgebra(a: MatRef<'_, f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
+}
+
+/// Eigenvalues (ascending) and orthonormal eigenvectors (columns) of the
+/// symmetric matrix `a` (its lower triangle is read), or `None` where the
+/// tridiagonal solver does not converge (faer's iteration cap).
+fn faer_eigen(a: MatRef<'_, f64>) -> Option<(Vec<f64>, Mat<f64>)> {
+    let n = a.nrows();
+    let par = Par::Seq;
+    let mut u = Mat::<f64>::zeros(n, n);
+    let mut s = Diag::<f64>::zeros(n);
+    let mut mem = MemBuffer::new(self_adjoint_evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::Yes,
+        par,
+        Default::default(),
+    ));
+    self_adjoint_evd(
+        a,
+        s.as_mut(),
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .ok()?;
+    let values = (0..n).map(|i| s[i]).collect();
+    Some((values, u))
+}
+
+/// The Cholesky factor L (lower triangle; the upper one is left as it
+/// was) of the symmetric matrix `a`, or `None` where a pivot is not
+/// positive (not positive definite in double precision).
+fn faer_cholesky(a: &DMatrix<f64>) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    let mut l = to_faer(a);
+    let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
+        n,
+        Par::Seq,
+        Default::default(),
+    ));
+    cholesky_in_place(
+        l.as_mut(),
+        Default::default(),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .ok()?;
+    Some(l)
+}
+
+/// The rows of each parity block: index r is term m = r % M + 1 of wire
+/// r / M, parity 0 for odd m.
+fn parity_rows(m_terms: usize) -> [Vec<usize>; 2] {
+    let n = 2 * m_terms;
+    [0, 1].map(|p| (0..n).filter(|&r| parity(r, m_terms) == p).collect())
+}
+
+/// The submatrix of `a` on `rows` × `rows`.
+fn pick(a: &DMatrix<f64>, rows: &[usize]) -> DMatrix<f64> {
+    DMatrix::<f64>::from_fn(rows.len(), rows.len(), |i, j| a[(rows[i], rows[j])])
+}
 
 /// Eigenvalues and orthonormal eigenvectors (columns) of the mass-scaled
 /// stiffness matrix `kt` (2M × 2M, messenger terms then contact-wire terms).
@@ -44,41 +170,30 @@ fn symmetric_eigen_with(
     m_terms: usize,
     allow_split: bool,
 ) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
-    let solve = |a: DMatrix<f64>| {
-        SymmetricEigen::try_new(a, f64::EPSILON, EIGEN_MAX_ITERATIONS)
-            .ok_or_else(|| SimError::Numerical("the catenary eigenproblem did not converge".into()))
+    let solve = |a: &DMatrix<f64>| {
+        faer_eigen(MatRef::from_column_major_slice(
+            a.as_slice(),
+            a.nrows(),
+            a.ncols(),
+        ))
+        .ok_or_else(|| SimError::Numerical("the catenary eigenproblem did not converge".into()))
     };
     let n = 2 * m_terms;
-    // Index r is term m = r % M + 1 of wire r / M; parity 0 for odd m.
-    let parity = |r: usize| (r % m_terms) % 2;
-    let largest = kt.amax();
-    let mut coupling = 0.0f64;
-    for c in 0..n {
-        for r in 0..n {
-            if parity(r) != parity(c) {
-                coupling = coupling.max(kt[(r, c)].abs());
-            }
-        }
-    }
-    // The entries themselves carry rounding errors of about M·ε relative
-    // (the sines come from a recurrence): couplings below that are noise.
-    let noise = 16.0 * m_terms as f64 * f64::EPSILON * largest;
+    let (coupling, noise) = parity_coupling(&kt, m_terms);
     let decoupled = coupling <= noise && m_terms >= 2;
     if !(decoupled && allow_split) {
-        let eig = solve(kt)?;
-        return Ok((eig.eigenvalues, eig.eigenvectors));
+        let (values, vectors) = solve(&kt)?;
+        return Ok((DVector::from_vec(values), to_nalgebra(vectors.as_ref())));
     }
     let mut values = DVector::<f64>::zeros(n);
     let mut vectors = zeros(n, n);
     let mut col = 0;
-    for p in 0..2 {
-        let rows: Vec<usize> = (0..n).filter(|&r| parity(r) == p).collect();
-        let block = DMatrix::<f64>::from_fn(rows.len(), rows.len(), |i, j| kt[(rows[i], rows[j])]);
-        let eig = solve(block)?;
+    for rows in parity_rows(m_terms) {
+        let (v, u) = solve(&pick(&kt, &rows))?;
         for j in 0..rows.len() {
-            values[col] = eig.eigenvalues[j];
+            values[col] = v[j];
             for (i, &r) in rows.iter().enumerate() {
-                vectors[(r, col)] = eig.eigenvectors[(i, j)];
+                vectors[(r, col)] = u[(i, j)];
             }
             col += 1;
         }
@@ -92,7 +207,9 @@ fn parity(r: usize, m_terms: usize) -> usize {
 }
 
 /// Largest entry coupling the two parities, and the rounding noise of the
-/// entries below which such couplings are dropped (as in [`symmetric_eigen`]).
+/// entries below which such couplings are dropped: the entries themselves
+/// carry rounding errors of about M·ε relative (the sines come from a
+/// recurrence).
 fn parity_coupling(a: &DMatrix<f64>, m_terms: usize) -> (f64, f64) {
     let n = a.nrows();
     let mut coupling = 0.0f64;
@@ -132,12 +249,8 @@ fn generalised_eigen_with(
     let mut values = DVector::<f64>::zeros(n);
     let mut vectors = zeros(n, n);
     let mut col = 0;
-    for p in 0..2 {
-        let rows: Vec<usize> = (0..n).filter(|&r| parity(r, m_terms) == p).collect();
-        let pick = |a: &DMatrix<f64>| {
-            DMatrix::<f64>::from_fn(rows.len(), rows.len(), |i, j| a[(rows[i], rows[j])])
-        };
-        let (v, g) = reduced_eigen(pick(k), pick(mass))?;
+    for rows in parity_rows(m_terms) {
+        let (v, g) = reduced_eigen(pick(k, &rows), pick(mass, &rows))?;
         for j in 0..rows.len() {
             values[col] = v[j];
             for (i, &r) in rows.iter().enumerate() {
@@ -155,34 +268,90 @@ fn reduced_eigen(
     mass: DMatrix<f64>,
 ) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
     let fail = |what: &str| SimError::Numerical(format!("catenary: {what}"));
-    let l = Cholesky::new(mass)
-        .ok_or_else(|| fail("the mass matrix is not positive definite in double precision"))?
-        .unpack();
+    let l = faer_cholesky(&mass)
+        .ok_or_else(|| fail("the mass matrix is not positive definite in double precision"))?;
+    drop(mass);
     // Y = L⁻¹ K, then A = L⁻¹ Yᵀ = L⁻¹ K L⁻ᵀ (K is symmetric).
-    let mut y = k;
-    if !l.solve_lower_triangular_mut(&mut y) {
-        return Err(fail("the mass matrix's factor is singular"));
-    }
-    y.transpose_mut();
-    if !l.solve_lower_triangular_mut(&mut y) {
-        return Err(fail("the mass matrix's factor is singular"));
-    }
-    // Symmetric to rounding; make it exactly so for the solver.
-    let n = y.nrows();
+    let mut y = to_faer(&k);
+    drop(k);
+    solve_lower_triangular_in_place(l.as_ref(), y.as_mut(), Par::Seq);
+    let mut a = y.transpose().to_owned();
+    drop(y);
+    solve_lower_triangular_in_place(l.as_ref(), a.as_mut(), Par::Seq);
+    // Symmetric to rounding; the solver reads the lower triangle only:
+    // make it the mean of the two.
+    let n = a.nrows();
     for c in 0..n {
         for r in c + 1..n {
-            let v = 0.5 * (y[(r, c)] + y[(c, r)]);
-            y[(r, c)] = v;
-            y[(c, r)] = v;
+            a[(r, c)] = 0.5 * (a[(r, c)] + a[(c, r)]);
         }
     }
-    let eig = SymmetricEigen::try_new(y, f64::EPSILON, EIGEN_MAX_ITERATIONS)
-        .ok_or_else(|| fail("the eigenproblem did not converge"))?;
-    let mut gamma = eig.eigenvectors;
-    if !l.tr_solve_lower_triangular_mut(&mut gamma) {
-        return Err(fail("the mass matrix's factor is singular"));
+    // The factor's pivots are positive, but a badly scaled mass matrix can
+    // still overflow the solves.
+    let singular = || fail("the mass matrix's factor is singular in double precision");
+    if (0..n).any(|c| (c..n).any(|r| !a[(r, c)].is_finite())) {
+        return Err(singular());
     }
-    Ok((eig.eigenvalues, gamma))
+    let (values, mut gamma) =
+        faer_eigen(a.as_ref()).ok_or_else(|| fail("the eigenproblem did not converge"))?;
+    solve_upper_triangular_in_place(l.transpose(), gamma.as_mut(), Par::Seq);
+    let gamma = to_nalgebra(gamma.as_ref());
+    if gamma.iter().any(|v| !v.is_finite()) {
+        return Err(singular());
+    }
+    Ok((DVector::from_vec(values), gamma))
+}
+
+/// The Cholesky factor K = L Lᵀ of the stiffness matrix, for static
+/// solutions K y = f (static stiffness, pre-sag), on the parity blocks
+/// where the layout is symmetric (then each block's factor: a quarter of
+/// the work and half the memory of the full one). Public for the timing
+/// example (crates/sim/examples/eigen_timing.rs).
+#[derive(Debug, Clone)]
+pub struct StiffnessFactor {
+    /// Each block's rows of K (all of them when it does not split) and
+    /// its factor L (lower triangle).
+    blocks: Vec<(Vec<usize>, Mat<f64>)>,
+}
+
+impl StiffnessFactor {
+    /// The factor of the stiffness matrix `k` (2M × 2M), or `None` where
+    /// it is not positive definite in double precision.
+    pub fn new(k: &DMatrix<f64>, m_terms: usize) -> Option<Self> {
+        let (coupling, noise) = parity_coupling(k, m_terms);
+        let blocks = if coupling <= noise && m_terms >= 2 {
+            parity_rows(m_terms).to_vec()
+        } else {
+            vec![(0..k.nrows()).collect()]
+        };
+        let blocks = blocks
+            .into_iter()
+            .map(|rows| faer_cholesky(&pick(k, &rows)).map(|l| (rows, l)))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self { blocks })
+    }
+
+    /// The solution y of K y = f.
+    pub fn solve(&self, f: &DVector<f64>) -> DVector<f64> {
+        let y = self.solve_columns(&DMatrix::from_column_slice(f.len(), 1, f.as_slice()));
+        DVector::from_column_slice(y.as_slice())
+    }
+
+    /// The solution Y of K Y = F, column by column.
+    pub fn solve_columns(&self, f: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut y = zeros(f.nrows(), f.ncols());
+        for (rows, l) in &self.blocks {
+            let mut b = Mat::<f64>::from_fn(rows.len(), f.ncols(), |i, j| f[(rows[i], j)]);
+            solve_lower_triangular_in_place(l.as_ref(), b.as_mut(), Par::Seq);
+            solve_upper_triangular_in_place(l.transpose(), b.as_mut(), Par::Seq);
+            for j in 0..f.ncols() {
+                for (i, &r) in rows.iter().enumerate() {
+                    y[(r, j)] = b[(i, j)];
+                }
+            }
+        }
+        y
+    }
 }
 
 #[cfg(test)]
@@ -295,5 +464,47 @@ mod tests {
             let err = (gmg - DMatrix::<f64>::identity(2 * m, 2 * m)).amax();
             assert!(err < 1e-10, "ΓᵀMΓ − I: {err:e}");
         }
+    }
+
+    /// K's factor on the parity blocks solves K y = f as nalgebra's
+    /// Cholesky of the whole K does (the factor pancat used before), to
+    /// κ(K)·2M·ε relative for the baseline at M = 100, and refuses a K that
+    /// is not positive definite.
+    #[test]
+    fn stiffness_factor_solves_as_the_full_cholesky() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../studies/systems/baseline.json"
+        );
+        let mut spec =
+            crate::SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+        spec.catenary.sine_terms = 100;
+        let cat = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
+        let m = cat.sine_terms;
+        let (k, _) = super::super::modes::energy_matrices(&cat);
+        let factor = StiffnessFactor::new(&k, m).unwrap();
+        assert_eq!(factor.blocks.len(), 2, "the baseline's K splits");
+        let reference = nalgebra::Cholesky::new(k.clone()).unwrap();
+        // A point load at 37.3 m on the contact wire, and one on each wire.
+        let s = super::super::element::sines(m, cat.length, 37.3);
+        let f = DMatrix::from_fn(2 * m, 2, |r, c| match (r < m, c) {
+            (false, _) => s[r - m],
+            (true, 1) => -s[r],
+            _ => 0.0,
+        });
+        let (ours, theirs) = (factor.solve_columns(&f), reference.solve(&f));
+        // Two backward-stable solves differ by about κ(K)·n·ε relative.
+        let lambda = nalgebra::SymmetricEigen::new(k.clone()).eigenvalues;
+        let kappa = lambda.amax() / lambda.min();
+        let tol = kappa * (2 * m) as f64 * f64::EPSILON;
+        let err = (&ours - &theirs).amax() / theirs.amax();
+        eprintln!("split faer factor against nalgebra's whole one: {err:.1e} (κ(K) = {kappa:.1e}, bound {tol:.1e})");
+        assert!(err <= tol, "relative difference {err:e}, bound {tol:e}");
+        // One right-hand side alone: the same to rounding (faer's kernels
+        // for one column and for several differ in their last bits).
+        let y = factor.solve(&f.column(0).into_owned());
+        assert!((&y - ours.column(0)).amax() <= 1e-14 * y.amax());
+        let indefinite = &k - DMatrix::<f64>::identity(2 * m, 2 * m) * (2.0 * k.amax());
+        assert!(StiffnessFactor::new(&indefinite, m).is_none());
     }
 }

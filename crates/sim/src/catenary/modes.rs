@@ -9,10 +9,10 @@
 //! modal mass is 1 kg in these units), and each kept mode's contact-wire
 //! shape is tabulated for the integrator (see [`ShapeTable`]).
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::eigen::{generalised_eigen, symmetric_eigen};
+use super::eigen::{modal_eigen, StiffnessFactor};
 use super::element::{assemble, sin_cos_series, sines, MassMatrix};
 use super::geometry::{check_memory, Catenary};
 use super::table::{build_table, zeros, ShapeTable};
@@ -36,7 +36,12 @@ pub struct Modes {
     /// The gravity-like load per unit wire mass that gives the requested sag, m/s².
     pub sag_load: f64,
     table: ShapeTable,
-    stiffness: Cholesky<f64, Dyn>,
+    /// K's Cholesky factor, for the static solutions. Computed with the
+    /// modes, not on first use: it is also the check that K is positive
+    /// definite in double precision, and [`Modes::static_stiffness`] has
+    /// no error to return. On the parity blocks it costs a sixth to a
+    /// tenth of the eigen-solve (M = 400: 7.6 ms; M = 1000: 58 ms).
+    stiffness: StiffnessFactor,
     /// With a pre-sag: the static contact-wire shape at the shape table's
     /// nodes (from all 2M terms), m.
     static_profile: Option<Vec<f64>>,
@@ -112,24 +117,7 @@ impl Modes {
         let m_terms = cat.sine_terms;
         let l = cat.length;
         let (k, mass, point_load) = assemble(cat);
-        // Eigenvectors, and the scale of their rows that mass-normalises them.
-        let (eigenvalues, eigenvectors, scale) = match &mass {
-            MassMatrix::Diagonal(mass) => {
-                let inv_sqrt: DVector<f64> = mass.map(|m| 1.0 / m.sqrt());
-                let mut kt = k.clone();
-                for i in 0..2 * m_terms {
-                    for j in 0..2 * m_terms {
-                        kt[(i, j)] *= inv_sqrt[i] * inv_sqrt[j];
-                    }
-                }
-                let (values, vectors) = symmetric_eigen(kt, m_terms)?;
-                (values, vectors, inv_sqrt)
-            }
-            MassMatrix::Full(mass) => {
-                let (values, vectors) = generalised_eigen(&k, mass, m_terms)?;
-                (values, vectors, DVector::from_element(2 * m_terms, 1.0))
-            }
-        };
+        let (eigenvalues, eigenvectors) = modal_eigen(&k, &mass, m_terms)?;
         let full_mass = matches!(mass, MassMatrix::Full(_));
         drop(mass);
         let mut order: Vec<usize> = (0..2 * m_terms).collect();
@@ -172,12 +160,14 @@ impl Modes {
             }
             let sign = if best < 0.0 { -1.0 } else { 1.0 };
             for r in 0..2 * m_terms {
-                amplitudes[(r, col)] = sign * v[r] * scale[r];
+                amplitudes[(r, col)] = sign * v[r];
             }
         }
         let omega = all_omega[..kept].to_vec();
         let table = build_table(&amplitudes, m_terms, l);
-        let stiffness = Cholesky::new(k).ok_or_else(|| not_positive_definite(cat))?;
+        let stiffness =
+            StiffnessFactor::new(&k, m_terms).ok_or_else(|| not_positive_definite(cat))?;
+        drop(k);
         let mut modes = Modes {
             catenary: cat.clone(),
             omega,

@@ -20,7 +20,7 @@
 //! pushing dropper is not reachable) and has a positive length
 //! (encumbrance + messenger displacement − contact-wire displacement).
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::element::sines;
@@ -104,7 +104,7 @@ pub(crate) fn static_state(
     cat: &Catenary,
     p: &PreSag,
     point_load: &DVector<f64>,
-    stiffness: &Cholesky<f64, Dyn>,
+    stiffness: &super::eigen::StiffnessFactor,
 ) -> Result<(DVector<f64>, Vec<f64>), SimError> {
     use std::f64::consts::PI;
     let m = cat.sine_terms;
@@ -140,7 +140,7 @@ pub(crate) fn static_state(
             b[(m + r, d + i)] = a.stiffness * s[d + i][r];
         }
     }
-    let u = stiffness.solve(&b);
+    let u = stiffness.solve_columns(&b);
     let on_b = |y: &[f64], j: usize| -> f64 { (0..m).map(|r| y[m + r] * s[j][r]).sum() };
     let on_a = |y: &[f64], j: usize| -> f64 { (0..m).map(|r| y[r] * s[j][r]).sum() };
     let a = DMatrix::<f64>::from_fn(n, n, |i, j| on_b(u.column(j).as_slice(), i));
