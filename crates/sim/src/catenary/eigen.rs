@@ -58,14 +58,16 @@ pub fn modal_eigen(
         MassMatrix::Diagonal(mass) => {
             let inv_sqrt: DVector<f64> = mass.map(|m| 1.0 / m.sqrt());
             let mut kt = k.clone();
-            for i in 0..2 * m_terms {
-                for j in 0..2 * m_terms {
-                    kt[(i, j)] *= inv_sqrt[i] * inv_sqrt[j];
+            for (j, mut col) in kt.column_iter_mut().enumerate() {
+                for (i, v) in col.iter_mut().enumerate() {
+                    *v *= inv_sqrt[i] * inv_sqrt[j];
                 }
             }
             let (values, mut vectors) = symmetric_eigen(kt, m_terms)?;
-            for (r, mut row) in vectors.row_iter_mut().enumerate() {
-                row *= inv_sqrt[r];
+            for mut col in vectors.column_iter_mut() {
+                for (v, s) in col.iter_mut().zip(inv_sqrt.iter()) {
+                    *v *= s;
+                }
             }
             Ok((values, vectors))
         }
@@ -212,15 +214,19 @@ fn parity(r: usize, m_terms: usize) -> usize {
 /// recurrence).
 fn parity_coupling(a: &DMatrix<f64>, m_terms: usize) -> (f64, f64) {
     let n = a.nrows();
-    let mut coupling = 0.0f64;
+    let (mut coupling, mut largest) = (0.0f64, 0.0f64);
     for c in 0..n {
-        for r in 0..n {
-            if parity(r, m_terms) != parity(c, m_terms) {
-                coupling = coupling.max(a[(r, c)].abs());
+        let col = &a.as_slice()[c * n..(c + 1) * n];
+        // Within each wire's M rows the parity alternates 0, 1, 0, ...:
+        // the other parity's rows start at 1 − parity(c).
+        for wire in col.chunks_exact(m_terms) {
+            for v in wire.iter().skip(1 - parity(c, m_terms)).step_by(2) {
+                coupling = coupling.max(v.abs());
             }
         }
+        largest = col.iter().fold(largest, |l, v| l.max(v.abs()));
     }
-    (coupling, 16.0 * m_terms as f64 * f64::EPSILON * a.amax())
+    (coupling, 16.0 * m_terms as f64 * f64::EPSILON * largest)
 }
 
 /// Eigenvalues and mass-normalised eigenvectors (columns, ΓᵀMΓ = I) of
