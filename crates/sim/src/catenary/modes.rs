@@ -39,8 +39,8 @@ pub struct Modes {
     /// K's Cholesky factor, for the static solutions. Computed with the
     /// modes, not on first use: it is also the check that K is positive
     /// definite in double precision, and [`Modes::static_stiffness`] has
-    /// no error to return. On the parity blocks it costs a sixth to a
-    /// tenth of the eigen-solve (M = 400: 7.6 ms; M = 1000: 58 ms).
+    /// no error to return. On the parity blocks it costs under a tenth of
+    /// the eigen-solve (thread CPU time, M = 400: 3–4 ms; M = 1000: 40 ms).
     stiffness: StiffnessFactor,
     /// With a pre-sag: the static contact-wire shape at the shape table's
     /// nodes (from all 2M terms), m.
