@@ -19,5 +19,6 @@ pub const MODEL_REVISION: u32 = 2;
 /// refresh them; it is skipped on processors without FMA, whose fused
 /// multiply–adds round differently: [`crate::arith`]). Revision 2: exact
 /// mode shapes along the path instead of interpolated ones, fused
-/// multiply–adds, the RK4 update accumulated stage by stage (issue 15).
-pub const MODEL_DIGESTS: &[(u32, u64)] = &[(1, 0xbb43_c968_9f66_7859), (2, 0x4244_1f15_3e4e_01ea)];
+/// multiply–adds, one pass over the modes per step, faer's eigen-solver
+/// (issue 15).
+pub const MODEL_DIGESTS: &[(u32, u64)] = &[(1, 0xbb43_c968_9f66_7859), (2, 0x1800_a60d_1097_9776)];
