@@ -1,5 +1,6 @@
 //! The methods: a parallel grid search ([`grid`]), argmin's Nelder–Mead on
-//! the sine-transformed box ([`nelder_mead`]), and the grid-then-simplex
+//! the sine-transformed box ([`nelder_mead`], run speculatively in parallel
+//! with argmin's iterates: [`speculative`]), and the grid-then-simplex
 //! combination; their settings as they appear in an optimisation file.
 //!
 //! ```json
@@ -17,6 +18,7 @@ use crate::error::{invalid, OptimizeError};
 
 pub mod grid;
 pub mod nelder_mead;
+pub mod speculative;
 
 /// Grid points per variable: one number for all, or one per variable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

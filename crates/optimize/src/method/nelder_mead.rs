@@ -1,6 +1,9 @@
 //! Nelder–Mead, by argmin, on the sine-transformed box.
 //!
-//! argmin's [`NelderMead`] searches an unbounded vector `u`; the cost
+//! argmin's [`NelderMead`] searches an unbounded vector `u` (by default run
+//! as [`SpeculativeNelderMead`], the same iterates to the bit with the
+//! candidate points evaluated at once on rayon's pool, see
+//! [`super::speculative`]; [`Simplex`] picks the implementation); the cost
 //! function maps `u` into the box with [`DesignSpace::to_bounded`]
 //! (`x = lo + (hi − lo)(sin u + 1)/2`, see [`crate::bounds`]) before the
 //! objective sees it. Every evaluation is recorded in the [`Tracker`] with
@@ -17,6 +20,7 @@ use argmin::solver::neldermead::NelderMead;
 
 use crate::bounds::DesignSpace;
 use crate::error::OptimizeError;
+use crate::method::speculative::{BatchCost, SpeculativeNelderMead, StepCounts};
 use crate::method::NelderMeadSettings;
 use crate::problem::{Evaluation, Objective};
 use crate::state::{Stage, Tracker};
@@ -36,9 +40,17 @@ impl CostFunction for BoxedCost<'_, '_> {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
-        let x = self.space.to_bounded(u);
         // Never an Err: argmin's Nelder–Mead unwraps the costs of its
         // starting simplex. A bad point is a failed evaluation instead.
+        Ok(self.commit(BatchCost::evaluate(self, u)))
+    }
+}
+
+impl BatchCost for BoxedCost<'_, '_> {
+    type Pending = (Vec<f64>, Evaluation);
+
+    fn evaluate(&self, u: &[f64]) -> Self::Pending {
+        let x = self.space.to_bounded(u);
         // A cancelled search evaluates nothing more: every point fails,
         // the simplex's costs become equal and argmin stops at once.
         let e = if self.tracker.progress().cancelled() {
@@ -48,8 +60,23 @@ impl CostFunction for BoxedCost<'_, '_> {
         } else {
             Evaluation::failed("the simplex left the finite numbers", 0)
         };
-        Ok(self.tracker.record(Stage::NelderMead, x, e))
+        (x, e)
     }
+
+    fn commit(&self, (x, e): Self::Pending) -> f64 {
+        self.tracker.record(Stage::NelderMead, x, e)
+    }
+}
+
+/// Which implementation runs the simplex.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Simplex {
+    /// argmin's [`NelderMead`], one point at a time (the reference).
+    Argmin,
+    /// [`SpeculativeNelderMead`]: argmin's iterates, candidates evaluated
+    /// at once (as many as rayon has threads, at most 4).
+    #[default]
+    Speculative,
 }
 
 /// What the simplex search reports.
@@ -65,6 +92,9 @@ pub struct NelderMeadOutcome {
     pub best_x: Option<Vec<f64>>,
     /// Its cost.
     pub best_cost: f64,
+    /// The steps taken and the speculative work (the speculative solver
+    /// only).
+    pub steps: Option<StepCounts>,
 }
 
 /// The starting simplex around `x0` (bounded coordinates), as `u` vectors;
@@ -90,8 +120,30 @@ pub fn initial_simplex(space: &DesignSpace, x0: &[f64], steps: &[f64]) -> Vec<Ve
 }
 
 /// Runs Nelder–Mead from `x0` with starting-simplex sizes `steps` (one per
-/// variable, fractions of its range, in (0, 1]).
+/// variable, fractions of its range, in (0, 1]), by the default
+/// [`Simplex`].
 pub fn run(
+    objective: &dyn Objective,
+    space: &DesignSpace,
+    x0: &[f64],
+    steps: &[f64],
+    settings: &NelderMeadSettings,
+    tracker: &Tracker<'_>,
+) -> Result<NelderMeadOutcome, OptimizeError> {
+    run_with(
+        Simplex::default(),
+        objective,
+        space,
+        x0,
+        steps,
+        settings,
+        tracker,
+    )
+}
+
+/// [`run`] by the given implementation.
+pub fn run_with(
+    simplex: Simplex,
     objective: &dyn Objective,
     space: &DesignSpace,
     x0: &[f64],
@@ -102,27 +154,54 @@ pub fn run(
     settings.check("method.nelder_mead")?;
     tracker.progress().stage("nelder-mead", None);
     let before = tracker.evaluations();
-    let solver = NelderMead::new(initial_simplex(space, x0, steps))
-        .with_sd_tolerance(settings.tolerance)
-        .map_err(|e| OptimizeError::Solver(e.to_string()))?;
     let problem = BoxedCost {
         objective,
         space,
         tracker,
     };
-    let result = Executor::new(problem, solver)
-        .configure(|state| state.max_iters(settings.max_iters))
-        .run()
-        .map_err(|e| OptimizeError::Solver(e.to_string()))?;
-    let state = result.state();
-    let termination = state
-        .get_termination_reason()
-        .map_or_else(|| "Running".to_string(), |r| r.text().to_string());
+    let solver_error = |e: ArgminError| OptimizeError::Solver(e.to_string());
+    let simplex0 = initial_simplex(space, x0, steps);
+    let (termination, iterations, best_u, best_cost, steps) = match simplex {
+        Simplex::Argmin => {
+            let solver = NelderMead::new(simplex0)
+                .with_sd_tolerance(settings.tolerance)
+                .map_err(solver_error)?;
+            let result = Executor::new(problem, solver)
+                .configure(|state| state.max_iters(settings.max_iters))
+                .run()
+                .map_err(solver_error)?;
+            let state = result.state();
+            (
+                state.get_termination_reason().map(|r| r.text().to_string()),
+                state.get_iter(),
+                state.get_best_param().cloned(),
+                state.get_best_cost(),
+                None,
+            )
+        }
+        Simplex::Speculative => {
+            let solver =
+                SpeculativeNelderMead::new(simplex0, settings.tolerance).map_err(solver_error)?;
+            let result = Executor::new(problem, solver)
+                .configure(|state| state.max_iters(settings.max_iters))
+                .run()
+                .map_err(solver_error)?;
+            let state = result.state();
+            (
+                state.get_termination_reason().map(|r| r.text().to_string()),
+                state.get_iter(),
+                state.get_best_param().cloned(),
+                state.get_best_cost(),
+                Some(result.solver().counts()),
+            )
+        }
+    };
     Ok(NelderMeadOutcome {
-        termination,
-        iterations: state.get_iter(),
+        termination: termination.unwrap_or_else(|| "Running".to_string()),
+        iterations,
         evaluations: tracker.evaluations() - before,
-        best_x: state.get_best_param().map(|u| space.to_bounded(u)),
-        best_cost: state.get_best_cost(),
+        best_x: best_u.map(|u| space.to_bounded(&u)),
+        best_cost,
+        steps,
     })
 }
