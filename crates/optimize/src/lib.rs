@@ -11,6 +11,8 @@
 //!   speeds by worst case or a (weighted) mean. A point the model rejects,
 //!   or a run that becomes non-finite, is a *failed evaluation*
 //!   ([`problem::FAILED_COST`]), never a panic.
+//!   The base system is split once ([`base`]) so that each point copies
+//!   and reads only the blocks its paths touch.
 //! * **design space** — [`bounds::DesignSpace`]: named variables with
 //!   bounds, and the sine map that lets Nelder–Mead search a box without
 //!   clipping.
@@ -35,6 +37,7 @@
 //! # Ok::<(), pancat_optimize::OptimizeError>(())
 //! ```
 
+pub mod base;
 pub mod bounds;
 pub mod driver;
 pub mod error;

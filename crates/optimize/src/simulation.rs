@@ -6,7 +6,8 @@
 //! [`pancat_sim::spec::set_path`]: first the variables, then the fixed
 //! values, then the ties (`path = factor × of + offset`). The constraints
 //! are checked on the result, which is then read back as a
-//! [`SystemSpec`]. The catenary's modes are computed once and shared
+//! [`SystemSpec`] (only the blocks the paths touch are copied and read at
+//! each point: [`crate::base`]). The catenary's modes are computed once and shared
 //! ([`pancat_sim::System::with_modes`]) unless a parameter path changes the catenary.
 //! Speeds run in parallel and are collected in order.
 //!
@@ -22,6 +23,7 @@ use serde_json::{json, Value};
 use pancat_sim::spec::{get_path, set_path};
 use pancat_sim::{simulate, Modes, RunOptions, RunStatus, SystemSpec};
 
+use crate::base::SplitBase;
 use crate::problem::{Evaluation, Objective, SpeedOutcome, FAILED_COST};
 use crate::spec::{Aggregate, ConstraintSpec, Metric, PenaltySpec, StatisticConstraintSpec};
 
@@ -270,6 +272,10 @@ pub struct SimulationObjective {
     pub settings: ObjectiveSettings,
     /// Shared catenary modes; `None` when a parameter changes the catenary.
     pub modes: Option<Arc<Modes>>,
+    /// The base split for fast evaluation ([`SplitBase`]): set by
+    /// [`SimulationObjective::with_split`] from the fields above (and to be
+    /// set again if they change); `None`: every point goes the plain way.
+    pub split: Option<SplitBase>,
 }
 
 impl SimulationObjective {
@@ -296,10 +302,44 @@ impl SimulationObjective {
         out
     }
 
+    /// Splits the base for the paths of the variables, fixed values, ties
+    /// and constraints ([`SplitBase`]), so that [`Self::system_at`] copies
+    /// and reads only the blocks they touch.
+    pub fn with_split(mut self) -> Self {
+        let paths = self
+            .variables
+            .iter()
+            .chain(self.fixed.iter().map(|f| &f.0))
+            .chain(self.ties.iter().map(|t| &t.path))
+            .chain(self.constraints.iter().map(|c| &c.path));
+        self.split = SplitBase::new(&self.base, paths.map(String::as_str));
+        self
+    }
+
     /// The system at `x` (variables, fixed values and ties applied, the
-    /// constraints checked), or why there is none.
+    /// constraints checked), or why there is none: by the split base when
+    /// there is one, else [`Self::system_at_plain`]; the same either way.
     pub fn system_at(&self, x: &[f64]) -> Result<SystemSpec, String> {
-        let mut v = self.base.clone();
+        match &self.split {
+            Some(split) => {
+                let v = self.apply(split.touched(), x)?;
+                split
+                    .read(v)
+                    .map_err(|e| format!("not a valid system: {e}"))
+            }
+            None => self.system_at_plain(x),
+        }
+    }
+
+    /// [`Self::system_at`] the plain way: the point applied to a copy of
+    /// the whole base JSON, read back whole.
+    pub fn system_at_plain(&self, x: &[f64]) -> Result<SystemSpec, String> {
+        let v = self.apply(self.base.clone(), x)?;
+        serde_json::from_value(v).map_err(|e| format!("not a valid system: {e}"))
+    }
+
+    /// Sets the parameters at `x` in `v` and checks the constraints.
+    fn apply(&self, mut v: Value, x: &[f64]) -> Result<Value, String> {
         for (path, value, _) in self.parameters(x) {
             if !value.is_finite() {
                 return Err(format!("{path}: non-finite value {value}"));
@@ -323,7 +363,7 @@ impl SimulationObjective {
                 ));
             }
         }
-        serde_json::from_value(v).map_err(|e| format!("not a valid system: {e}"))
+        Ok(v)
     }
 }
 

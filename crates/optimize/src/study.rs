@@ -433,7 +433,9 @@ impl Study {
             constraints: spec.constraints.clone(),
             settings,
             modes,
-        };
+            split: None,
+        }
+        .with_split();
         // A constraint must name a number once the start point is applied.
         let mut start = objective.base.clone();
         for (path, value, _) in objective.parameters(&space.initial()) {
