@@ -11,7 +11,7 @@
 //! touched `pantographs` block alone is a fraction. The result is the same
 //! [`SystemSpec`]: serde reads each block the same way on its own as
 //! inside the whole, the untouched blocks come from the same JSON, and the
-//! paths are set by the same [`set_path`] on the same subtrees.
+//! paths are set by the same [`pancat_sim::spec::set_path`] on the same subtrees.
 //!
 //! A path whose first segment is not one of [`SystemSpec`]'s fields (or
 //! has none) makes no split: such a point goes the plain way and gets the
