@@ -58,15 +58,38 @@ fn a_cancelled_grid_stops() {
     assert!(calls < 10 + 64, "{calls} evaluations");
 }
 
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+const SIMPLEX: &str = r#"{"nelder_mead": {"max_iters": 10000, "tolerance": 1e-30, "restarts": 5}}"#;
+
 #[test]
 fn a_cancelled_simplex_stops() {
-    let (out, calls) =
-        run(r#"{"nelder_mead": {"max_iters": 10000, "tolerance": 1e-30, "restarts": 5}}"#);
+    // One thread: the simplex evaluates one point at a time, so exactly
+    // the 10 points before the stop are evaluated.
+    let (out, calls) = in_pool(1, || run(SIMPLEX));
     assert!(
         matches!(out, Err(OptimizeError::Cancelled { .. })),
         "{out:?}"
     );
     assert_eq!(calls, 10);
+}
+
+#[test]
+fn a_cancelled_speculative_simplex_stops() {
+    // Four threads: each round also evaluates up to 3 speculative points
+    // the search may not use, but nothing is evaluated after the stop.
+    let (out, calls) = in_pool(4, || run(SIMPLEX));
+    assert!(
+        matches!(out, Err(OptimizeError::Cancelled { .. })),
+        "{out:?}"
+    );
+    assert!((10..=10 + 3 * 10).contains(&calls), "{calls} evaluations");
 }
 
 #[test]
