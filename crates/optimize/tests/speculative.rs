@@ -201,3 +201,33 @@ fn speculative_simplex_takes_every_kind_of_step_as_argmin() {
         "{total:?}"
     );
 }
+
+/// The report as JSON without its two timings (the only numbers that may
+/// change from run to run).
+fn untimed(report: &pancat_optimize::StudyReport) -> String {
+    let mut v = serde_json::to_value(report).unwrap();
+    let search = v["search"].as_object_mut().unwrap();
+    assert!(search.remove("elapsed_s").is_some());
+    assert!(search.remove("simulations_per_second").is_some());
+    serde_json::to_string_pretty(&v).unwrap()
+}
+
+#[test]
+fn the_whole_passive_study_is_the_same_at_any_thread_count() {
+    // The file as committed (5⁴ grid, then the simplex with two restarts):
+    // the same history and report, byte for byte, at 1, 2 and 4 threads.
+    let s = study("passive-170.json");
+    let runs: Vec<_> = [1, 2, 4]
+        .into_iter()
+        .map(|t| s.run_with_threads(&NoProgress, Some(t)).unwrap())
+        .collect();
+    assert!(
+        runs[0].report.search.simulations > 625,
+        "the grid and the simplex"
+    );
+    for r in &runs[1..] {
+        assert_eq!(r.history_csv(), runs[0].history_csv());
+        assert_eq!(untimed(&r.report), untimed(&runs[0].report));
+        assert_eq!(r.best_system, runs[0].best_system);
+    }
+}
