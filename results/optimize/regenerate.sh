@@ -47,9 +47,12 @@ HEAD
   if [ -f "$out/bench.txt" ]; then
     echo "## Simulations per second during an optimisation"
     echo
-    echo "\`cargo bench -p pancat-optimize --bench optimize\` (criterion; thrpt = simulations/s):"
-    echo "a 15-iteration Nelder–Mead run (sequential) and a 3⁴ grid (parallel) on the"
-    echo "passive study. Measured on a shared, loaded 2-core machine: treat as a floor."
+    echo "\`cargo bench -p pancat-optimize --bench optimize\` (criterion; thrpt = simulations/s,"
+    echo "or systems/s for system_build): on the passive study, the objective at 16 points on"
+    echo "one thread, the same points up to the built system only, the simplex from the"
+    echo "initial point by argmin's solver and by the speculative one on two threads, and"
+    echo "the whole search on two threads (crates/optimize/benches/optimize.rs)."
+    echo "Measured on a shared, loaded 2-core machine: treat as a floor."
     echo
     echo '```'
     cat "$out/bench.txt"

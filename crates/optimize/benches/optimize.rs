@@ -7,6 +7,8 @@
 //! * `objective_one_thread`: the objective alone at 16 fixed points of the
 //!   box (system built from the shared modes, one run, ΔF, penalty), on a
 //!   one-thread pool: the cost of one evaluation, all overheads included.
+//! * `system_build_one_thread`: the same 16 points up to the built
+//!   system, without the run: the part of an evaluation outside the run.
 //! * `nelder_mead_{argmin,speculative}_two_threads`: the simplex from the
 //!   study's initial point (200 iterations at most, tolerance 0.01, no
 //!   restarts; 115 evaluations), by argmin's solver and by the speculative
@@ -76,6 +78,28 @@ fn bench(c: &mut Criterion) {
                 points
                     .iter()
                     .map(|x| s.objective.evaluate(x).cost)
+                    .sum::<f64>()
+            })
+        })
+    });
+
+    // The same points, the system only (the point applied to the base,
+    // the system built from the shared modes: stability limit, pantograph
+    // and statistics set-up, warnings): what an evaluation costs besides
+    // the run itself.
+    let modes = s.objective.modes.clone().expect("shared modes");
+    group.bench_function("system_build_one_thread", |b| {
+        b.iter(|| {
+            one.install(|| {
+                points
+                    .iter()
+                    .map(|x| {
+                        let mut spec = s.objective.system_at(x).expect("a system");
+                        spec.speed_kmh = s.objective.settings.speeds[0];
+                        pancat_sim::System::with_modes(&spec, modes.clone())
+                            .expect("a valid system")
+                            .speed
+                    })
                     .sum::<f64>()
             })
         })
