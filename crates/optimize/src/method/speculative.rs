@@ -24,6 +24,16 @@
 //! from the best point, then a multiplication by `1/n`; α = 1, γ = 2,
 //! ρ = σ = 0.5), and the same stable sort by cost.
 //!
+//! What it costs: the unused evaluations' CPU time. On passive-170 from
+//! its initial point (115 evaluations, tests/speculative.rs) two threads
+//! take 86 rounds instead of 115 for 37 unused evaluations (+32 % CPU in
+//! the simplex), four threads 63 rounds for 138. That pays when the
+//! threads have cores to themselves; on a machine already oversubscribed
+//! it does not: measured on the shared 2-core machine at load 5–7, the
+//! simplex took 198–231 ms speculatively against 120–127 ms by argmin's
+//! solver (criterion, `nelder_mead_*_two_threads`). One thread
+//! (`--threads 1`) speculates nothing.
+//!
 //! The solver runs under argmin's [`argmin::core::Executor`], which keeps
 //! the iteration limit, the best point and the termination, as for
 //! argmin's own solver.
