@@ -385,7 +385,7 @@ impl Rk4 {
     }
 
     /// The static wire displacement at pantograph `p` at the last
-    /// [`Rk4::begin_n`]'s time (0 without a pre-sag), m.
+    /// step's start (the last [`Rk4::begin`] or driver step; 0 without a pre-sag), m.
     #[inline(always)]
     pub fn rest(&self, p: usize) -> f64 {
         self.rest[p]
