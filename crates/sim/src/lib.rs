@@ -55,6 +55,7 @@ pub mod input;
 pub mod integrator;
 pub mod linear;
 pub mod metrics;
+pub mod observe;
 pub mod pantograph;
 pub mod path;
 pub mod revision;

@@ -10,6 +10,7 @@ use crate::error::SimError;
 use crate::integrator::dispatch;
 use crate::integrator::Rk4;
 use crate::metrics::{ContactMetrics, ContactMonitor};
+use crate::observe::{ContactSample, Observer};
 use crate::pantograph::Stop;
 use crate::spec::SystemSpec;
 use crate::statistics::StatisticsRecorder;
@@ -183,27 +184,46 @@ fn non_finite_name(sys: &System, i: usize) -> String {
 /// ([`crate::arith`]): results equal the portable build's to rounding, and
 /// are bit for bit reproducible on machines of one kind.
 pub fn simulate(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
+    simulate_with(sys, opts, &mut [])
+}
+
+/// [`simulate`] with observers ([`crate::observe`]).
+pub(crate) fn simulate_with(
+    sys: &System,
+    opts: &RunOptions,
+    observers: &mut [&mut dyn Observer],
+) -> Result<RunReport, SimError> {
     if crate::arith::has_fma() {
         // SAFETY: the processor has what `simulate_fused` is compiled for.
-        return unsafe { simulate_fused(sys, opts) };
+        return unsafe { simulate_fused(sys, opts, observers) };
     }
-    simulate_impl::<crate::arith::Plain>(sys, opts)
+    simulate_impl::<crate::arith::Plain>(sys, opts, observers)
 }
 
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
-unsafe fn simulate_fused(sys: &System, opts: &RunOptions) -> Result<RunReport, SimError> {
-    simulate_impl::<crate::arith::Fused>(sys, opts)
+unsafe fn simulate_fused(
+    sys: &System,
+    opts: &RunOptions,
+    observers: &mut [&mut dyn Observer],
+) -> Result<RunReport, SimError> {
+    simulate_impl::<crate::arith::Fused>(sys, opts, observers)
 }
 
 #[inline(always)]
 fn simulate_impl<F: crate::arith::MulAdd>(
     sys: &System,
     opts: &RunOptions,
+    observers: &mut [&mut dyn Observer],
 ) -> Result<RunReport, SimError> {
     // With one or two pantographs of two or three masses the counts are
-    // constants in the loop, and the compiler unrolls the loops over them.
+    // constants in the loop, and the compiler unrolls the loops over them
+    // (in the fused build; the portable one, for processors without FMA,
+    // runs the general code only, which halves what is compiled).
+    if !F::FUSED {
+        return simulate_n::<F>(sys, opts, observers, sys.pantographs.len(), 0);
+    }
     dispatch!(sys, sys.pantographs.len(), |n_p, ns| simulate_n::<F>(
-        sys, opts, n_p, ns
+        sys, opts, observers, n_p, ns
     ))
 }
 
@@ -211,6 +231,7 @@ fn simulate_impl<F: crate::arith::MulAdd>(
 fn simulate_n<F: crate::arith::MulAdd>(
     sys: &System,
     opts: &RunOptions,
+    observers: &mut [&mut dyn Observer],
     n_p: usize,
     ns: usize,
 ) -> Result<RunReport, SimError> {
@@ -308,6 +329,21 @@ fn simulate_n<F: crate::arith::MulAdd>(
             };
             let uplift = y_cat - rest;
             monitor.observe(t, x, uplift, compression, actuator);
+            if !observers.is_empty() {
+                let sample = ContactSample {
+                    t,
+                    pantograph: p,
+                    x,
+                    y_cat,
+                    uplift,
+                    compression,
+                    actuator,
+                    states: &s[..sys.pantographs[p].n_states()],
+                };
+                for o in observers.iter_mut() {
+                    o.contact(&sample);
+                }
+            }
             if let Some(r) = recorder.as_mut() {
                 r.observe(p, t, x, compression);
             }
@@ -329,6 +365,9 @@ fn simulate_n<F: crate::arith::MulAdd>(
         }
         if let Some(r) = recorder.as_mut() {
             r.observe_supports(t, &y[..n]);
+        }
+        for o in observers.iter_mut() {
+            o.modal(t, &y[..n]);
         }
         for _ in snapshot_steps.iter().filter(|&&s| s == k) {
             snapshots.push(snapshot(sys, t, &y, opts.snapshot_points));
@@ -469,7 +508,7 @@ mod tests {
             ..Default::default()
         };
         let fast = simulate(&sys, &opts).unwrap();
-        let portable = simulate_impl::<crate::arith::Plain>(&sys, &opts).unwrap();
+        let portable = simulate_impl::<crate::arith::Plain>(&sys, &opts, &mut []).unwrap();
         let columns = |r: &RunReport| -> Vec<Vec<f64>> {
             let h = r.history.as_ref().unwrap();
             (0..4)

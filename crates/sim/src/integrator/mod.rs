@@ -378,10 +378,10 @@ impl Rk4 {
         y: &mut [f64],
         stops: &mut [Stop],
     ) {
-        dispatch!(sys, self.force.len(), |n_p, ns| {
-            self.begin_n::<F>(sys, t, y, stops, n_p, ns, false);
-            self.complete_n::<F>(sys, t, dt, y, stops, n_p, ns);
-        })
+        // The general code (the driver's loop has the specialisations).
+        let n_p = self.force.len();
+        self.begin_n::<F>(sys, t, y, stops, n_p, 0, false);
+        self.complete_n::<F>(sys, t, dt, y, stops, n_p, 0);
     }
 
     /// The static wire displacement at pantograph `p` at the last
