@@ -1,7 +1,7 @@
 //! Runs the baseline a number of times, for profilers (perf, callgrind):
-//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|step|whole] [SYSTEM]`
+//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|step|whole] [SYSTEM]`
 //! (defaults 20, 100, whole, baseline.json) repeats the mode computation, the
-//! time stepping or both, and prints the time per run of the fastest of 10
+//! path's shapes, the time stepping or all of them, and prints the time per run of the fastest of 10
 //! batches and the average. SYSTEM is a file of `studies/systems/` (e.g.
 //! `three-mass.json`).
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
@@ -31,6 +31,11 @@ fn main() {
         for _ in 0..reps.div_ceil(10) {
             match what {
                 "modes" => acc += Modes::compute(&catenary).unwrap().omega[0],
+                "path" => {
+                    // A fresh copy of the modes has an empty path cache.
+                    let fresh = System::with_modes(&spec, Arc::new((*sys.modes).clone())).unwrap();
+                    std::hint::black_box(pancat_sim::integrator::Rk4::new(&fresh));
+                }
                 "step" => {
                     acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
                 }

@@ -121,8 +121,11 @@ impl ContactBasis {
         let sines = &mut sines[..mt * GROUP];
         // The points' recurrences side by side (independent chains, so they
         // pipeline); each point's arithmetic is its own.
+        // Points past `np` (a group's padding) get θ = 0: their sines stay
+        // exactly 0 through the recurrence and the re-seeds, so every
+        // copy below is a whole group's (fixed length, no call to memcpy).
         let mut theta = [0.0; GROUP];
-        let (mut s1, mut c1) = ([0.0; GROUP], [0.0; GROUP]);
+        let (mut s1, mut c1) = ([0.0; GROUP], [1.0; GROUP]);
         for (p, &x) in xs[..np].iter().enumerate() {
             theta[p] = std::f64::consts::PI * x / self.length;
             (s1[p], c1[p]) = theta[p].sin_cos();
@@ -136,18 +139,13 @@ impl ContactBasis {
                     (s[p], c[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
                 }
             } else {
-                for p in 0..np {
+                for p in 0..GROUP {
                     let next = s[p] * c1[p] + c[p] * s1[p];
                     c[p] = c[p] * c1[p] - s[p] * s1[p];
                     s[p] = next;
                 }
             }
-            sines[m * GROUP..m * GROUP + np].copy_from_slice(&s[..np]);
-        }
-        for p in np..GROUP {
-            for m in 0..mt {
-                sines[m * GROUP + p] = 0.0;
-            }
+            sines[m * GROUP..(m + 1) * GROUP].copy_from_slice(&s);
         }
         let out = &mut out[..np * w];
         for b in 0..w {

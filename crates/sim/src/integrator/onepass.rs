@@ -319,12 +319,18 @@ pub(crate) mod avx2 {
         unsafe { _mm256_loadu_pd(b.as_ptr()) }
     }
 
+    /// The lane sums (x0 + x1) + (x2 + x3) and (y0 + y1) + (y2 + y3) of two
+    /// vectors, in registers: the same additions in the same order as the
+    /// generic code's, so the same bits.
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
     #[inline(always)]
-    fn hsum(v: __m256d) -> f64 {
-        let mut a = [0.0; 4];
-        // SAFETY: four f64.
-        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) };
-        (a[0] + a[1]) + (a[2] + a[3])
+    unsafe fn hsum2(x: __m256d, y: __m256d) -> (f64, f64) {
+        // [x0 + x1, y0 + y1, x2 + x3, y2 + y3], then the halves added.
+        let h = _mm256_hadd_pd(x, y);
+        let s = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
+        (_mm_cvtsd_f64(s), _mm_cvtsd_f64(_mm_unpackhi_pd(s, s)))
     }
 
     /// The eleven sums of [`Reduction`] for one pantograph.
@@ -365,21 +371,18 @@ pub(crate) mod avx2 {
             s[10] = _mm256_fmadd_pd(pe, pm, s[10]);
         }
 
+        /// # Safety
+        /// The processor must have AVX2.
         #[inline(always)]
-        fn finish(&self) -> Reduction {
+        unsafe fn finish(&self) -> Reduction {
             let s = &self.0;
             let mut r = Reduction::default();
-            r.s1[0] = hsum(s[0]);
-            r.m_z[0] = hsum(s[1]);
-            r.m_zd[0] = hsum(s[2]);
-            r.m_a[0] = hsum(s[3]);
-            r.e_z[0] = hsum(s[4]);
-            r.e_zd[0] = hsum(s[5]);
-            r.e_a[0] = hsum(s[6]);
-            r.e_b[0] = hsum(s[7]);
-            r.m_1[0][0] = hsum(s[8]);
-            r.e_c1[0][0] = hsum(s[9]);
-            r.e_m[0][0] = hsum(s[10]);
+            (r.s1[0], r.m_z[0]) = hsum2(s[0], s[1]);
+            (r.m_zd[0], r.m_a[0]) = hsum2(s[2], s[3]);
+            (r.e_z[0], r.e_zd[0]) = hsum2(s[4], s[5]);
+            (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
+            (r.m_1[0][0], r.e_c1[0][0]) = hsum2(s[8], s[9]);
+            (r.e_m[0][0], _) = hsum2(s[10], s[10]);
             r
         }
     }
@@ -405,7 +408,8 @@ pub(crate) mod avx2 {
             let a0 = free(ld(&q[b]), kb, cb, zb, zdb);
             s.add(zb, zdb, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
         }
-        s.finish()
+        // SAFETY: this function runs with AVX2.
+        unsafe { s.finish() }
     }
 
     /// [`super::update`] for one pantograph.
@@ -466,6 +470,7 @@ pub(crate) mod avx2 {
                 s.add(zn, zdn, a0, kb, cb, ve, ld(&nm[b]), ld(&ne[b]));
             }
         }
-        with_next.then(|| s.finish())
+        // SAFETY: this function runs with AVX2.
+        with_next.then(|| unsafe { s.finish() })
     }
 }
