@@ -9,7 +9,10 @@
 //! sines from a rotation recurrence (re-seeded every [`RESEED`] terms), so
 //! the values are those of the series to rounding (about 1e-15 of a mode's
 //! amplitude) — no interpolation. The integrator evaluates them once per
-//! point of a run's path ([`crate::path`]).
+//! point of a run's path ([`crate::path`]). For a symmetric layout from
+//! [`PARITY_FROM`] terms, each shape is summed over its own parity's terms
+//! only (the others' coefficients are exact zeros): M·N/2 per point, the
+//! same bits.
 
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
@@ -34,6 +37,10 @@ pub fn blocks_for(n: usize) -> usize {
 /// sums are its own, so a point's values do not depend on its group).
 pub const GROUP: usize = 8;
 
+/// Sine terms from which a symmetric layout's shapes are summed over their
+/// own parity's terms only (`ParityLayout`).
+pub const PARITY_FROM: usize = 32;
+
 /// The sine recurrence restarts from `sin_cos` every this many terms.
 pub const RESEED: usize = 64;
 
@@ -50,6 +57,71 @@ pub struct ContactBasis {
     with_rest: bool,
     /// Block column b, term m at `cols[b * m_terms + m]`.
     cols: Vec<Block>,
+    /// The same columns regrouped by parity, when every one has terms of
+    /// one parity only (a symmetric layout).
+    parity: Option<ParityLayout>,
+}
+
+/// A symmetric layout's shapes have terms of one parity each (the other's
+/// coefficients are exact zeros, from the parity blocks of the
+/// eigen-solve), so the kernel sums each shape over its own parity's terms
+/// only, half the multiply–adds. Skipping exact zeros leaves every sum's
+/// bits as they were (a product with 0 adds ±0, which changes no sum), so
+/// the values are those of the full sums. Used from [`PARITY_FROM`] terms:
+/// below that, gathering the regrouped values back into the modes' order
+/// costs more than the halved sums save (measured: 0.36 against 0.34 ms for
+/// a 3-s baseline path at M = 20; 2.8 against 3.8 ms at M = 100).
+#[derive(Debug, Clone)]
+struct ParityLayout {
+    /// Per regrouped block: its parity q (terms m ≡ q mod 2, m from 0),
+    /// where its coefficients start in `cols` and how many terms it has.
+    blocks: Vec<(usize, usize, usize)>,
+    /// The regrouped blocks' coefficients, term by term.
+    cols: Vec<Block>,
+    /// Per output value (block b, lane l at b·LANES + l), where its first
+    /// point's value is in the regrouped sums (point p's is `p·LANES`
+    /// further); the padding's point to the zeros after the sums.
+    gather: Vec<usize>,
+}
+
+impl ParityLayout {
+    /// From the columns (each `m_terms` coefficients; `None` past the last),
+    /// if each has one parity.
+    fn new(columns: &[Option<Vec<f64>>], m_terms: usize) -> Option<Self> {
+        let parity_of = |c: &[f64]| -> Option<usize> {
+            (0..2).find(|&q| c.iter().skip(1 - q).step_by(2).all(|&v| v == 0.0))
+        };
+        let mut by_parity: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+        for (slot, c) in columns.iter().enumerate() {
+            if let Some(c) = c {
+                by_parity[parity_of(c)?].push(slot);
+            }
+        }
+        let regrouped = by_parity[0].len().div_ceil(LANES) + by_parity[1].len().div_ceil(LANES);
+        let mut layout = ParityLayout {
+            blocks: Vec::new(),
+            cols: Vec::new(),
+            gather: vec![regrouped * GROUP * LANES; columns.len()],
+        };
+        for (q, slots) in by_parity.iter().enumerate() {
+            let terms = (m_terms + 1 - q) / 2;
+            for group in slots.chunks(LANES) {
+                let vb = layout.blocks.len();
+                layout.blocks.push((q, layout.cols.len(), terms));
+                for t in 0..terms {
+                    let mut block = [0.0; LANES];
+                    for (l, &slot) in group.iter().enumerate() {
+                        block[l] = columns[slot].as_ref().map_or(0.0, |c| c[q + 2 * t]);
+                    }
+                    layout.cols.push(block);
+                }
+                for (l, &slot) in group.iter().enumerate() {
+                    layout.gather[slot] = vb * GROUP * LANES + l;
+                }
+            }
+        }
+        Some(layout)
+    }
 }
 
 impl ContactBasis {
@@ -76,6 +148,18 @@ impl ContactBasis {
                 cols[nb * m_terms + m][0] = r[m];
             }
         }
+        // Every output value's coefficients (None: padding).
+        let columns: Vec<Option<Vec<f64>>> = (0..width * LANES)
+            .map(|slot| {
+                let (b, l) = (slot / LANES, slot % LANES);
+                let used = if rest.is_some() && b == nb {
+                    l == 0
+                } else {
+                    b * LANES + l < modes
+                };
+                used.then(|| (0..m_terms).map(|m| cols[b * m_terms + m][l]).collect())
+            })
+            .collect();
         ContactBasis {
             m_terms,
             length,
@@ -83,6 +167,9 @@ impl ContactBasis {
             width,
             with_rest: rest.is_some(),
             cols,
+            parity: (m_terms >= PARITY_FROM)
+                .then(|| ParityLayout::new(&columns, m_terms))
+                .flatten(),
         }
     }
 
@@ -107,7 +194,9 @@ impl ContactBasis {
 
     /// Scratch length [`ContactBasis::eval_group`] needs.
     pub fn scratch_len(&self) -> usize {
-        self.m_terms * GROUP
+        // With the parity layout: its sums, then a group's zeros.
+        let regrouped = self.parity.as_ref().map_or(0, |p| p.blocks.len() + 1);
+        self.m_terms * GROUP + regrouped * GROUP * LANES
     }
 
     /// The shapes at up to [`GROUP`] points `xs` (m, in [0, L]): point j's
@@ -118,7 +207,7 @@ impl ContactBasis {
     pub fn eval_group<F: MulAdd>(&self, xs: &[f64], sines: &mut [f64], out: &mut [Block]) {
         let (mt, w) = (self.m_terms, self.width);
         let np = xs.len().min(GROUP);
-        let sines = &mut sines[..mt * GROUP];
+        let (sines, regrouped) = sines.split_at_mut(mt * GROUP);
         // The points' recurrences side by side (independent chains, so they
         // pipeline); each point's arithmetic is its own.
         // Points past `np` (a group's padding) get θ = 0: their sines stay
@@ -148,20 +237,28 @@ impl ContactBasis {
             sines[m * GROUP..(m + 1) * GROUP].copy_from_slice(&s);
         }
         let out = &mut out[..np * w];
+        if let Some(pl) = &self.parity {
+            let nvb = pl.blocks.len();
+            let regrouped = &mut regrouped[..(nvb + 1) * GROUP * LANES];
+            for (vb, &(q, start, terms)) in pl.blocks.iter().enumerate() {
+                let col = &pl.cols[start..start + terms];
+                let acc = group_sums::<F>(col, &sines[q * GROUP..], 2);
+                regrouped[vb * GROUP * LANES..(vb + 1) * GROUP * LANES]
+                    .copy_from_slice(acc.as_flattened());
+            }
+            regrouped[nvb * GROUP * LANES..].fill(0.0);
+            let out = out.as_flattened_mut();
+            for p in 0..np {
+                let o = &mut out[p * w * LANES..(p + 1) * w * LANES];
+                for (v, &g) in o.iter_mut().zip(&pl.gather) {
+                    *v = regrouped[g + p * LANES];
+                }
+            }
+            return;
+        }
         for b in 0..w {
             let col = &self.cols[b * mt..(b + 1) * mt];
-            let mut acc = [[0.0; LANES]; GROUP];
-            #[cfg(target_arch = "x86_64")]
-            if F::FUSED {
-                // SAFETY: `Fused` runs only where the processor has AVX2 and
-                // FMA (crate::arith); the slices are `mt` blocks and
-                // `mt·GROUP` values.
-                unsafe { column_avx2(col, sines, &mut acc) };
-            } else {
-                column::<F>(col, sines, &mut acc);
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            column::<F>(col, sines, &mut acc);
+            let acc = group_sums::<F>(col, sines, 1);
             for p in 0..np {
                 out[p * w + b] = acc[p];
             }
@@ -247,12 +344,29 @@ impl ContactBasis {
     }
 }
 
-/// One block column of the basis at [`GROUP`] points: `acc[p] = Σ_m
-/// col[m]·sines[m·GROUP + p]`, m ascending.
+/// One block column of coefficients at [`GROUP`] points: `acc[p] = Σ_t
+/// col[t]·sines[t·stride·GROUP + p]`, t ascending (the AVX2 kernel where
+/// `F` is fused).
 #[inline(always)]
-fn column<F: MulAdd>(col: &[Block], sines: &[f64], acc: &mut [Block; GROUP]) {
-    for (m, c) in col.iter().enumerate() {
-        let s: &[f64; GROUP] = sines[m * GROUP..(m + 1) * GROUP].try_into().unwrap();
+fn group_sums<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize) -> [Block; GROUP] {
+    let mut acc = [[0.0; LANES]; GROUP];
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
+        // (crate::arith).
+        unsafe { column_avx2(col, sines, stride, &mut acc) };
+        return acc;
+    }
+    column::<F>(col, sines, stride, &mut acc);
+    acc
+}
+
+/// [`group_sums`]' portable kernel.
+#[inline(always)]
+fn column<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Block; GROUP]) {
+    for (t, c) in col.iter().enumerate() {
+        let r = t * stride * GROUP;
+        let s: &[f64; GROUP] = sines[r..r + GROUP].try_into().unwrap();
         for p in 0..GROUP {
             acc[p] = F::scale_add(s[p], *c, acc[p]);
         }
@@ -264,19 +378,23 @@ fn column<F: MulAdd>(col: &[Block], sines: &[f64], acc: &mut [Block; GROUP]) {
 /// operations in the same order, so the same bits.
 ///
 /// # Safety
-/// The processor must have AVX2 and FMA; `sines` holds `col.len()·GROUP` values.
+/// The processor must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn column_avx2(col: &[Block], sines: &[f64], acc: &mut [Block; GROUP]) {
+unsafe fn column_avx2(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Block; GROUP]) {
     use std::arch::x86_64::*;
-    assert!(sines.len() >= col.len() * GROUP);
+    if col.is_empty() {
+        return;
+    }
+    assert!(sines.len() >= ((col.len() - 1) * stride + 1) * GROUP);
     let mut a = [_mm256_setzero_pd(); GROUP];
     let s = sines.as_ptr();
-    for (m, c) in col.iter().enumerate() {
+    for (t, c) in col.iter().enumerate() {
         // SAFETY: in bounds (checked above); unaligned loads.
         let c = unsafe { _mm256_loadu_pd(c.as_ptr()) };
+        let r = t * stride * GROUP;
         for p in 0..GROUP {
-            let sp = unsafe { _mm256_broadcast_sd(&*s.add(m * GROUP + p)) };
+            let sp = unsafe { _mm256_broadcast_sd(&*s.add(r + p)) };
             a[p] = _mm256_fmadd_pd(sp, c, a[p]);
         }
     }
@@ -335,4 +453,64 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// `zeros` fills element by element, several times slower).
 pub(crate) fn zeros(rows: usize, cols: usize) -> DMatrix<f64> {
     DMatrix::from_vec(rows, cols, vec![0.0; rows * cols])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Amplitudes of `modes` columns over two wires of `m` terms each, every
+    /// column on one parity of terms (alternating), as a symmetric layout's.
+    fn one_parity_amplitudes(m: usize, modes: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(2 * m, modes, |r, i| {
+            let term = r % m;
+            if term % 2 == i % 2 {
+                ((r * 7 + i * 13) as f64 * 0.37).sin() / (1 + term) as f64
+            } else {
+                0.0
+            }
+        })
+    }
+
+    fn values(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
+        let mut sines = vec![0.0; basis.scratch_len()];
+        let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
+        basis.eval_points::<Plain>(xs, &mut sines, &mut out);
+        out.as_flattened().to_vec()
+    }
+
+    /// The parity-regrouped kernel gives the full sums' values to the bit
+    /// (padding included), with and without a static shape, and a layout
+    /// with a mixed column keeps the full sums.
+    #[test]
+    fn parity_regrouping_keeps_the_bits() {
+        let (m, l) = (PARITY_FROM + 5, 196.6);
+        let xs: Vec<f64> = (0..19).map(|j| j as f64 * l / 18.0).collect();
+        let rest: Vec<f64> = (0..m)
+            .map(|t| {
+                if t % 2 == 0 {
+                    0.01 / (1 + t) as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for modes in [1, 5, 10] {
+            let a = one_parity_amplitudes(m, modes);
+            for r in [None, Some(rest.as_slice())] {
+                let basis = ContactBasis::new(&a, m, l, r);
+                assert!(basis.parity.is_some());
+                let mut full = basis.clone();
+                full.parity = None;
+                let (got, want) = (values(&basis, &xs), values(&full, &xs));
+                assert_eq!(got.len(), want.len());
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(g.to_bits(), w.to_bits(), "{g} against {w}");
+                }
+            }
+        }
+        let mut mixed = one_parity_amplitudes(m, 5);
+        mixed[(m + 1, 2)] = 1e-3;
+        assert!(ContactBasis::new(&mixed, m, l, None).parity.is_none());
+    }
 }
