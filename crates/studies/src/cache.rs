@@ -94,7 +94,12 @@ pub struct PointCache {
 impl PointCache {
     /// Opens the cache at `path`: reads it, unless `fresh`, in which case
     /// it starts empty and the file is rewritten from scratch.
+    ///
+    /// A symbolic link at `path` is refused (an I/O error naming it): the
+    /// cache is read and appended to in place, and writing through a link
+    /// would change a file outside the results folder.
     pub fn open(path: &Path, fresh: bool) -> std::io::Result<Self> {
+        refuse_link(path)?;
         let mut entries = HashMap::new();
         if !fresh {
             if let Ok(text) = std::fs::read_to_string(path) {
@@ -144,6 +149,7 @@ impl PointCache {
     }
 
     fn reset(&self) -> std::io::Result<()> {
+        refuse_link(&self.path)?;
         if let Some(dir) = self.path.parent() {
             std::fs::create_dir_all(dir)?;
         }
@@ -172,6 +178,7 @@ impl PointCache {
             if let Some(dir) = self.path.parent() {
                 std::fs::create_dir_all(dir)?;
             }
+            refuse_link(&self.path)?;
             // A torn last line (an interrupted run) gets its end of line first.
             let torn = std::fs::read(&self.path)
                 .map(|b| b.last().is_some_and(|&c| c != b'\n'))
@@ -188,6 +195,20 @@ impl PointCache {
         let f = guard.as_mut().expect("opened above");
         f.write_all(text.as_bytes())?;
         f.flush()
+    }
+}
+
+/// An error if `path` is a symbolic link (a missing file is fine).
+fn refuse_link(path: &Path) -> std::io::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} is a symbolic link: the point cache is not read or written through links (remove the link)",
+                path.display()
+            ),
+        )),
+        _ => Ok(()),
     }
 }
 
@@ -253,5 +274,24 @@ mod tests {
             point_key(&serde_json::json!(1), &serde_json::json!(2)),
             point_key(&serde_json::json!(2), &serde_json::json!(1))
         );
+    }
+
+    /// A link at the cache's path is refused, and its target left as it was.
+    #[cfg(unix)]
+    #[test]
+    fn a_link_at_the_cache_path_is_refused() {
+        let dir = std::env::temp_dir().join(format!("pancat-cache-link-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("elsewhere.txt");
+        std::fs::write(&target, "keep me\n").unwrap();
+        let path = dir.join(CACHE_FILE);
+        let _ = std::fs::remove_file(&path);
+        std::os::unix::fs::symlink(&target, &path).unwrap();
+        for fresh in [false, true] {
+            let err = PointCache::open(&path, fresh).unwrap_err();
+            assert!(err.to_string().contains("symbolic link"), "{err}");
+        }
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me\n");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
