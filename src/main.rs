@@ -204,10 +204,10 @@ fn simulate(a: SimulateArgs) -> Result<()> {
     cli::check_count("--shapes-at", a.shapes_at.len(), MAX_SHAPE_TIMES, "times")?;
     let sys = pancat_sim::System::from_spec(&spec).with_context(ctx)?;
     for t in &a.shapes_at {
-        if !(t.is_finite() && (0.0..=sys.duration).contains(t)) {
+        if !(t.is_finite() && (0.0..=sys.duration()).contains(t)) {
             anyhow::bail!(
                 "--shapes-at: {t} s lies outside the run (0 to {} s)",
-                sys.duration
+                sys.duration()
             );
         }
     }
@@ -251,7 +251,7 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         report.system,
         report.speed_kmh,
         report.steps,
-        sys.time_step,
+        sys.time_step(),
         report.modes,
         match &report.status {
             pancat_sim::RunStatus::Completed => "completed".to_string(),
@@ -292,7 +292,7 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         }
         if let (Some(st), Some(d)) = (&m.statistics, &m.statistics_detail) {
             cli::check::print_statistics(st, d);
-        } else if let Err(e) = &sys.statistics {
+        } else if let Err(e) = sys.statistics() {
             println!("  statistics                   not available: {e}");
         }
     }

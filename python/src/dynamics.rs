@@ -82,7 +82,7 @@ fn simulate<'py>(
     let (report, n_pantographs) = py
         .detach(|| {
             let sys = load(system_json, speed_kmh)?;
-            pancat_sim::simulate(&sys, &opts).map(|r| (r, sys.pantographs.len()))
+            pancat_sim::simulate(&sys, &opts).map(|r| (r, sys.pantographs().len()))
         })
         .map_err(value_error)?;
     let summary = to_json(&report)?;

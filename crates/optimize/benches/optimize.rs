@@ -98,7 +98,7 @@ fn bench(c: &mut Criterion) {
                         spec.speed_kmh = s.objective.settings.speeds[0];
                         pancat_sim::System::with_modes(&spec, modes.clone())
                             .expect("a valid system")
-                            .speed
+                            .speed()
                     })
                     .sum::<f64>()
             })

@@ -141,7 +141,7 @@ fn measure(
     speed: f64,
 ) -> Result<SpeedOutcome, String> {
     if settings.needs_statistics() {
-        if let Err(e) = &sys.statistics {
+        if let Err(e) = sys.statistics() {
             return Err(format!("no filtered statistics at {speed} km/h: {e}"));
         }
     }

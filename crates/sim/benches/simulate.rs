@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("path shapes 3 s M={m}"), |b| {
             b.iter(|| {
                 // A fresh copy of the modes has an empty path cache.
-                let fresh = System::with_modes(&spec, Arc::new((*sys.modes).clone())).unwrap();
+                let fresh = System::with_modes(&spec, Arc::new((**sys.modes()).clone())).unwrap();
                 pancat_sim::integrator::Rk4::new(std::hint::black_box(&fresh))
             })
         });

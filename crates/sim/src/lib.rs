@@ -75,4 +75,4 @@ pub use revision::MODEL_REVISION;
 pub use run::{convergence, simulate, RunOptions, RunReport, RunStatus};
 pub use spec::{CatenarySpec, PantographSpec, StatisticsSpec, SystemSpec};
 pub use statistics::{ContactStatistics, Limits, Statistic};
-pub use system::System;
+pub use system::{RunSettings, System};

@@ -1,5 +1,17 @@
-//! A built system: the catenary's modes, the pantographs and the run
-//! settings, validated once and ready to step.
+//! A built system: the catenary's modes and the pantographs (the model),
+//! and the run settings ([`RunSettings`]), validated together and ready to
+//! step.
+//!
+//! The fields are private: a system is built from a description
+//! ([`System::from_spec`], [`System::with_modes`]) and changed only
+//! through methods that check the change against the same rules
+//! ([`System::set_run_settings`], [`System::set_speed_kmh`],
+//! [`System::set_pantographs`]: the number of steps, the pantographs'
+//! positions within the run, the window, the statistics and the RK4
+//! stability limit), so every system that exists has passed them. The
+//! model's derived values (the modes' stiffness and damping in blocks, the
+//! stability limit, the slack droppers) are computed once and kept across
+//! such changes: a new speed costs no mode or eigenvalue computation.
 //!
 //! The simulation state is one flat vector
 //! `[z_1..z_N, 0.., ż_1..ż_N, 0.., (y_1, ẏ_1, …, y_n, ẏ_n, y_s) per pantograph]`:
@@ -14,40 +26,52 @@
 use std::sync::Arc;
 
 use crate::catenary::basis::{blocks_for, dot, Block, LANES};
+use crate::catenary::slack::Slack;
 use crate::catenary::{Catenary, Modes};
 use crate::contact;
-use crate::error::{invalid, positive, SimError};
-use crate::pantograph::assembly::Damping;
+use crate::error::{invalid, SimError};
 use crate::pantograph::{Pantograph, Stop};
 use crate::spec::SystemSpec;
+use crate::statistics::StatisticsSettings;
 
 pub use crate::shapes::ContactShapes;
+pub use settings::RunSettings;
+pub use stability::rk4_step_limit;
 
-/// A validated, ready-to-run system.
+mod checks;
+mod settings;
+mod stability;
+
+use checks::{check, check_step, too_many_pantographs, Checked};
+
+/// A validated, ready-to-run system (see the module docs).
 #[derive(Debug, Clone)]
 pub struct System {
     /// Display name.
-    pub name: String,
+    pub(crate) name: String,
     /// The catenary's modes (shareable between systems with the same catenary).
-    pub modes: Arc<Modes>,
+    pub(crate) modes: Arc<Modes>,
     /// The pantographs.
-    pub pantographs: Vec<Pantograph>,
+    pub(crate) pantographs: Vec<Pantograph>,
+    /// The run settings as given; `speed` to `statistics` below are
+    /// derived from them (by [`System::apply`] only).
+    run: RunSettings,
     /// Train speed, m/s.
-    pub speed: f64,
+    pub(crate) speed: f64,
     /// Run length, s.
-    pub duration: f64,
+    pub(crate) duration: f64,
     /// Time step, s.
-    pub time_step: f64,
+    pub(crate) time_step: f64,
     /// Metrics window (start, optional end), s after each pantograph reaches the catenary.
-    pub window: (f64, Option<f64>),
-    /// Legal but suspicious settings, in words.
-    pub warnings: Vec<String>,
+    pub(crate) window: (f64, Option<f64>),
     /// Number of RK4 steps.
-    pub steps: usize,
+    pub(crate) steps: usize,
     /// The filtered statistics' settings (used when a run asks for them),
     /// or why the default settings do not fit this system (an explicit
     /// `statistics` object that does not fit is refused instead).
-    pub statistics: Result<crate::statistics::StatisticsSettings, String>,
+    pub(crate) statistics: Result<StatisticsSettings, String>,
+    /// Legal but suspicious settings, in words.
+    pub(crate) warnings: Vec<String>,
     /// Per mode, in blocks: ω_i², 2ζω_i and the sag load's modal force ω_i² z_sag,i.
     pub(crate) stiffness: Vec<Block>,
     pub(crate) damping: Vec<Block>,
@@ -58,7 +82,9 @@ pub struct System {
     /// same, else 0.
     pub(crate) uniform_states: usize,
     /// Tension-only droppers near the pantographs, if the catenary has them.
-    pub slack: Option<crate::catenary::slack::Slack>,
+    pub(crate) slack: Option<Slack>,
+    /// The model's largest stable RK4 step, s, and what sets it.
+    limit: (f64, String),
 }
 
 /// Fastest train accepted, km/h.
@@ -79,84 +105,24 @@ pub fn time_under_catenary(x0: f64, speed: f64, length: f64, duration: f64) -> (
     (entry, exit)
 }
 
-/// Largest |z| with z in the RK4 stability region along the ray of angle
-/// `angle` from the positive real axis (π/2 ≤ angle ≤ π), by bisection.
-fn rk4_radius(angle: f64) -> f64 {
-    let amplification = |r: f64| {
-        let (x, y) = (r * angle.cos(), r * angle.sin());
-        // R(z) = 1 + z + z²/2 + z³/6 + z⁴/24, evaluated in complex arithmetic.
-        let (mut re, mut im) = (1.0, 0.0);
-        let (mut pr, mut pi) = (1.0, 0.0);
-        for k in 1..=4 {
-            let nr = (pr * x - pi * y) / k as f64;
-            let ni = (pr * y + pi * x) / k as f64;
-            pr = nr;
-            pi = ni;
-            re += pr;
-            im += pi;
-        }
-        (re * re + im * im).sqrt()
+/// Where each pantograph's states start (and, last, the state's length),
+/// and the number of states of every pantograph when they all have the
+/// same, else 0.
+fn layout(modes: &Modes, pantographs: &[Pantograph]) -> (Vec<usize>, usize) {
+    let first = 2 * blocks_for(modes.n_modes()) * LANES;
+    let offsets: Vec<usize> = std::iter::once(first)
+        .chain(pantographs.iter().scan(first, |o, p| {
+            *o += p.n_states();
+            Some(*o)
+        }))
+        .collect();
+    let ns = pantographs[0].n_states();
+    let uniform_states = if pantographs.iter().all(|p| p.n_states() == ns) {
+        ns
+    } else {
+        0
     };
-    // The first crossing of |R| = 1 beyond the origin.
-    let mut lo = 1e-6;
-    let mut hi = lo;
-    while hi < 4.0 && amplification(hi) <= 1.0 + 1e-15 {
-        lo = hi;
-        hi += 0.01;
-    }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if amplification(mid) <= 1.0 + 1e-15 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
-}
-
-/// The largest stable RK4 step for a damped oscillator of natural
-/// frequency `omega` (rad/s) and damping ratio `zeta` (< 1), s.
-pub fn rk4_step_limit(omega: f64, zeta: f64) -> f64 {
-    let angle = std::f64::consts::PI - zeta.clamp(0.0, 1.0).acos();
-    rk4_radius(angle) / omega
-}
-
-/// The largest stable RK4 step for pantograph `p` on a wire of inverse
-/// effective mass `inv_mass` (1/kg) at the contact point (see
-/// [`System::stability_limit`]), s, and whether the eigenvalue that sets it
-/// is real.
-fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
-    let a0 = p.state_matrix(p.shoe_stiffness, Damping::Largest, true);
-    let ns = a0.nrows();
-    let mut a = nalgebra::DMatrix::<f64>::zeros(ns + 2, ns + 2);
-    a.view_mut((0, 0), (ns, ns)).copy_from(&a0);
-    // The wire point [y_w, ẏ_w] on the other end of the shoe spring.
-    let ks = p.shoe_stiffness;
-    a[(ns, ns + 1)] = 1.0;
-    a[(ns + 1, ns)] = -ks * inv_mass;
-    a[(ns + 1, 0)] = ks * inv_mass;
-    a[(1, ns)] = ks / p.head_mass();
-    let Ok(eigenvalues) = crate::linear::eigenvalues(&a) else {
-        // Every eigenvalue lies within the largest row sum of |A|.
-        let bound = a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
-        return (2.5 / bound, false, bound);
-    };
-    let largest = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    let mut best = (f64::INFINITY, false, 0.0);
-    // The RK4 region's radius lies between 2.0 and 3.5 in the left half-plane:
-    // only eigenvalues within that ratio of the largest can set the limit.
-    for l in eigenvalues
-        .iter()
-        .filter(|l| l.im >= 0.0 && l.norm() > 0.0 && l.norm() >= largest * 2.0 / 3.5)
-    {
-        let angle = l.im.atan2(l.re).max(std::f64::consts::FRAC_PI_2);
-        let limit = rk4_radius(angle) / l.norm();
-        if limit < best.0 {
-            best = (limit, l.im.abs() <= 1e-9 * l.norm(), l.norm());
-        }
-    }
-    best
+    (offsets, uniform_states)
 }
 
 impl System {
@@ -176,107 +142,35 @@ impl System {
                 "the modes supplied were computed for a different catenary",
             ));
         }
-        if spec.pantographs.len() > MAX_PANTOGRAPHS {
-            return Err(invalid(
-                "pantographs",
-                format!(
-                    "at most {MAX_PANTOGRAPHS} pantographs, got {}",
-                    spec.pantographs.len()
-                ),
-            ));
-        }
-        crate::error::non_negative("speed_kmh", spec.speed_kmh)?;
-        crate::error::at_most("speed_kmh", spec.speed_kmh, MAX_SPEED_KMH, "km/h")?;
-        positive("duration", spec.duration)?;
-        positive("time_step", spec.time_step)?;
-        let steps = (spec.duration / spec.time_step).round();
-        if steps > MAX_STEPS as f64 {
-            return Err(SimError::Resource(format!(
-                "duration / time_step = {steps:e} steps, more than the {MAX_STEPS:e} a run may take"
-            )));
-        }
-        if spec.time_step > spec.duration {
-            return Err(invalid(
-                "time_step",
-                format!(
-                    "must not exceed the duration ({} s), got {}",
-                    spec.duration, spec.time_step
-                ),
-            ));
-        }
+        too_many_pantographs(spec.pantographs.len())?;
+        let run = RunSettings::from_spec(spec);
+        run.check()?;
         if spec.pantographs.is_empty() {
             return Err(invalid("pantographs", "must list at least one pantograph"));
         }
-        let length = catenary.length;
-        let speed = spec.speed_kmh / 3.6;
         let pantographs = spec
             .pantographs
             .iter()
             .enumerate()
             .map(|(i, p)| Pantograph::from_spec(p, &format!("pantographs[{i}]")))
             .collect::<Result<Vec<_>, _>>()?;
-        let (start, end) = (spec.window.start, spec.window.end);
-        if !(start.is_finite() && start >= 0.0) {
-            return Err(invalid(
-                "window.start",
-                format!("must be >= 0, got {start}"),
-            ));
-        }
-        if let Some(e) = end {
-            if !(e.is_finite() && e > start) {
-                return Err(invalid(
-                    "window.end",
-                    format!("must be greater than window.start ({start} s), got {e}"),
-                ));
-            }
-        }
-        for (i, p) in pantographs.iter().enumerate() {
-            if speed == 0.0 && p.start_position < 0.0 {
-                return Err(invalid(
-                    format!("pantographs[{i}].start_position"),
-                    format!(
-                        "a standing pantograph (speed_kmh = 0) must be under the catenary (0 to {length} m), got {}",
-                        p.start_position
-                    ),
-                ));
-            }
-            if p.start_position >= length {
-                return Err(invalid(
-                    format!("pantographs[{i}].start_position"),
-                    format!(
-                        "must be before the catenary's end ({length} m), got {}",
-                        p.start_position
-                    ),
-                ));
-            }
-            let (entry, exit) = time_under_catenary(p.start_position, speed, length, spec.duration);
-            if entry >= spec.duration {
-                return Err(invalid(
-                    format!("pantographs[{i}].start_position"),
-                    format!(
-                        "{} m behind the catenary, it arrives at {entry:.4} s, after the run ends ({} s)",
-                        -p.start_position, spec.duration
-                    ),
-                ));
-            }
-            let from = entry + start;
-            let to = end.map_or(exit, |e| (entry + e).min(exit));
-            if from >= to {
-                return Err(invalid(
-                    "window.start",
-                    format!(
-                        "the window starts at {from:.4} s, after the end ({to:.4} s) of pantographs[{i}]'s time under the catenary in this run (it is there from {entry:.4} s to {exit:.4} s)"
-                    ),
-                ));
-            }
-        }
-        let statistics = match crate::statistics::StatisticsSettings::from_spec(spec, &catenary) {
-            Err(e) if spec.statistics.is_some() => return Err(e),
-            other => other.map_err(|e| e.to_string()),
-        };
-        let zeta = catenary.damping_ratio;
+        let name = spec.name.clone().unwrap_or_else(|| "system".into());
+        Self::assemble(name, modes, pantographs, run)
+    }
+
+    /// Checks `run` against the model and computes the derived values.
+    fn assemble(
+        name: String,
+        modes: Arc<Modes>,
+        pantographs: Vec<Pantograph>,
+        run: RunSettings,
+    ) -> Result<Self, SimError> {
+        let checked = check(&modes, &pantographs, &run)?;
+        let limit = stability::stability_limit(&modes, &pantographs);
+        check_step(run.time_step(), &limit)?;
+        let zeta = modes.catenary.damping_ratio;
         let stiffness: Vec<f64> = modes.omega.iter().map(|w| w * w).collect();
-        let damping: Vec<f64> = match catenary.rayleigh {
+        let damping: Vec<f64> = match modes.catenary.rayleigh {
             // ΓᵀCΓ = αI + βΩ² (crate::catenary::damping).
             Some(r) => modes
                 .omega
@@ -297,51 +191,141 @@ impl System {
             }
             b
         };
-        let (stiffness, damping, sag_force) =
-            (blocks(&stiffness), blocks(&damping), blocks(&sag_force));
-        let steps = steps as usize;
-        let first = 2 * blocks_for(modes.n_modes()) * LANES;
-        let offsets: Vec<usize> = std::iter::once(first)
-            .chain(pantographs.iter().scan(first, |o, p| {
-                *o += p.n_states();
-                Some(*o)
-            }))
-            .collect();
-        let ns = pantographs[0].n_states();
-        let uniform_states = if pantographs.iter().all(|p| p.n_states() == ns) {
-            ns
-        } else {
-            0
-        };
-        let modes_for_slack = modes.clone();
+        let (offsets, uniform_states) = layout(&modes, &pantographs);
+        let slack = Slack::build(&modes);
         let mut sys = System {
-            name: spec.name.clone().unwrap_or_else(|| "system".into()),
+            name,
+            stiffness: blocks(&stiffness),
+            damping: blocks(&damping),
+            sag_force: blocks(&sag_force),
             modes,
             pantographs,
-            speed,
-            duration: spec.duration,
-            time_step: spec.time_step,
-            window: (start, end),
+            speed: run.speed(),
+            duration: run.duration(),
+            time_step: run.time_step(),
+            window: run.window(),
+            run: run.clone(),
+            steps: 0,
+            statistics: Err(String::new()),
             warnings: Vec::new(),
-            steps,
-            statistics,
-            stiffness,
-            damping,
-            sag_force,
             offsets,
             uniform_states,
-            slack: crate::catenary::slack::Slack::build(&modes_for_slack),
+            slack,
+            limit,
         };
-        let (max_step, cause) = sys.stability_limit();
-        if spec.time_step > max_step {
-            return Err(SimError::TimeStep {
-                time_step: spec.time_step,
-                max_step,
-                cause,
-            });
-        }
-        sys.warnings = sys.collect_warnings();
+        sys.apply(run, checked);
         Ok(sys)
+    }
+
+    /// Takes checked run settings: the derived fields and the warnings.
+    fn apply(&mut self, run: RunSettings, checked: Checked) {
+        self.speed = run.speed();
+        self.duration = run.duration();
+        self.time_step = run.time_step();
+        self.window = run.window();
+        self.steps = checked.steps;
+        self.statistics = checked.statistics;
+        self.run = run;
+        self.warnings = collect_warnings(&self.modes, &self.pantographs, self.speed);
+    }
+
+    /// Runs this model with other settings, checked as a description's are
+    /// (errors name the description's field: `time_step`, `speed_kmh`,
+    /// `window.start`, `pantographs[i].start_position`, `statistics...`;
+    /// a step past the stability limit is [`SimError::TimeStep`]). On an
+    /// error the system is unchanged. Computes no modes or eigenvalues.
+    pub fn set_run_settings(&mut self, run: RunSettings) -> Result<(), SimError> {
+        let checked = check(&self.modes, &self.pantographs, &run)?;
+        check_step(run.time_step(), &self.limit)?;
+        self.apply(run, checked);
+        Ok(())
+    }
+
+    /// Runs this model at another speed, km/h (see
+    /// [`System::set_run_settings`]).
+    pub fn set_speed_kmh(&mut self, speed_kmh: f64) -> Result<(), SimError> {
+        self.set_run_settings(self.run.clone().with_speed_kmh(speed_kmh))
+    }
+
+    /// Replaces the pantographs (each validated by
+    /// [`Pantograph::from_spec`]), checked with the run settings as a
+    /// description's are, the stability limit recomputed for them. On an
+    /// error the system is unchanged. The catenary's modes are kept.
+    pub fn set_pantographs(&mut self, pantographs: Vec<Pantograph>) -> Result<(), SimError> {
+        let checked = check(&self.modes, &pantographs, &self.run)?;
+        let limit = stability::stability_limit(&self.modes, &pantographs);
+        check_step(self.run.time_step(), &limit)?;
+        let (offsets, uniform_states) = layout(&self.modes, &pantographs);
+        self.pantographs = pantographs;
+        self.offsets = offsets;
+        self.uniform_states = uniform_states;
+        self.limit = limit;
+        self.apply(self.run.clone(), checked);
+        Ok(())
+    }
+
+    /// Display name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The catenary's modes (shareable: [`System::with_modes`]).
+    pub fn modes(&self) -> &Arc<Modes> {
+        &self.modes
+    }
+
+    /// The pantographs, in the description's order.
+    pub fn pantographs(&self) -> &[Pantograph] {
+        &self.pantographs
+    }
+
+    /// The run settings (checked against this model).
+    pub fn run_settings(&self) -> &RunSettings {
+        &self.run
+    }
+
+    /// Train speed, m/s.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// Run length, s.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// RK4 time step, s.
+    pub fn time_step(&self) -> f64 {
+        self.time_step
+    }
+
+    /// Metrics window (start, optional end), s after each pantograph
+    /// reaches the catenary.
+    pub fn window(&self) -> (f64, Option<f64>) {
+        self.window
+    }
+
+    /// Number of RK4 steps of a run.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The filtered statistics' settings (used when a run asks for them),
+    /// or why the default settings do not fit this system (an explicit
+    /// `statistics` object that does not fit is refused when the system is
+    /// built).
+    pub fn statistics(&self) -> Result<&StatisticsSettings, &str> {
+        self.statistics.as_ref().map_err(String::as_str)
+    }
+
+    /// Legal but suspicious settings, in words.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Tension-only droppers near the pantographs, if the catenary has them.
+    pub fn slack(&self) -> Option<&Slack> {
+        self.slack.as_ref()
     }
 
     /// Number of kept modes N.
@@ -367,7 +351,8 @@ impl System {
         self.offsets[self.pantographs.len()]
     }
 
-    /// The largest stable RK4 step and what sets it.
+    /// The largest stable RK4 step (s) and what sets it, computed once per
+    /// model.
     ///
     /// Two limits: the fastest kept mode with its damping (exact RK4
     /// region), and for each pantograph the eigenvalues of its assembled
@@ -378,99 +363,7 @@ impl System {
     /// eigenvalue λ allows h ≤ r(arg λ) / |λ|, r the radius of the RK4
     /// region along that ray (the imaginary axis's for an unstable λ).
     pub fn stability_limit(&self) -> (f64, String) {
-        let zeta = self.modes.catenary.damping_ratio;
-        let n = self.n_modes();
-        let w_max = self.modes.omega[n - 1];
-        let mut best = match self.modes.catenary.rayleigh {
-            None => (
-                rk4_step_limit(w_max, zeta),
-                format!(
-                    "the fastest kept mode (mode {n}, {:.2} Hz)",
-                    w_max / (2.0 * std::f64::consts::PI)
-                ),
-            ),
-            Some(r) => {
-                // Every mode has its own ratio; the tightest limit wins.
-                let (i, limit) = self
-                    .modes
-                    .omega
-                    .iter()
-                    .map(|&w| crate::catenary::damping::modal_step_limit(w, r.ratio(w)))
-                    .enumerate()
-                    .fold(
-                        (0, f64::INFINITY),
-                        |a, (i, l)| if l < a.1 { (i, l) } else { a },
-                    );
-                (
-                    limit,
-                    format!(
-                        "kept mode {} ({:.2} Hz, Rayleigh damping ratio {:.3})",
-                        i + 1,
-                        self.modes.omega[i] / (2.0 * std::f64::consts::PI),
-                        r.ratio(self.modes.omega[i])
-                    ),
-                )
-            }
-        };
-        // max over the grid of Σφ_i(x)²: the wire's inverse effective mass
-        // at x, scanned once per set of modes.
-        let inv_mass = self.modes.max_inverse_mass();
-        for (i, p) in self.pantographs.iter().enumerate() {
-            let (limit, real, rate) = pantograph_step_limit(p, inv_mass);
-            if limit < best.0 {
-                let lag = p.actuator_lag();
-                let cause = if real && p.has_lag() && (rate * lag - 1.0).abs() < 0.25 {
-                    format!("pantographs[{i}]'s actuator lag (τ = {lag:e} s: its pole at −1/τ)")
-                } else if real && p.series.is_some() {
-                    format!("pantographs[{i}]'s series suspension joint")
-                } else {
-                    let (k, m) = p.masses().iter().copied().enumerate().fold(
-                        (0, f64::INFINITY),
-                        |a, (k, m)| if m < a.1 { (k, m) } else { a },
-                    );
-                    format!(
-                        "pantographs[{i}]'s contact spring and suspension (its fastest mode at {rate:.4e} 1/s; its lightest mass, {}, is {m:e} kg)",
-                        p.mass_names().get(k).map_or("?", String::as_str)
-                    )
-                };
-                best = (limit, cause);
-            }
-        }
-        best
-    }
-
-    fn collect_warnings(&self) -> Vec<String> {
-        let cat = &self.modes.catenary;
-        let mut w = Vec::new();
-        let wave = cat.wave_speed();
-        if self.speed > 0.7 * wave {
-            w.push(format!(
-                "speed_kmh: {:.1} km/h is {:.0}% of the wave speed ({:.1} km/h); above 70% the model's results are doubtful",
-                self.speed * 3.6,
-                100.0 * self.speed / wave,
-                wave * 3.6
-            ));
-        }
-        let resolution = cat.length / cat.sine_terms as f64;
-        if !cat.droppers.is_empty() {
-            let spacing = cat.smallest_dropper_spacing();
-            if resolution > 0.5 * spacing {
-                w.push(format!(
-                    "catenary.sine_terms: M = {} resolves half-waves of {:.2} m, not much finer than the {:.2} m dropper spacing; results depend on M (see `pancat simulate --convergence`)",
-                    cat.sine_terms, resolution, spacing
-                ));
-            }
-        }
-        for (i, p) in self.pantographs.iter().enumerate() {
-            if let Some(st) = p.stops {
-                if st.upper > 0.2 || st.lower < -0.2 {
-                    w.push(format!(
-                        "pantographs[{i}].stops: a travel beyond 0.2 m (the lumped model's range of validity) will hardly ever engage"
-                    ));
-                }
-            }
-        }
-        w
+        self.limit.clone()
     }
 
     /// Position of pantograph `p` at time `t`, m.
@@ -600,4 +493,39 @@ impl System {
             }
         }
     }
+}
+
+/// Legal but suspicious settings of a model at `speed` (m/s), in words.
+fn collect_warnings(modes: &Modes, pantographs: &[Pantograph], speed: f64) -> Vec<String> {
+    let cat = &modes.catenary;
+    let mut w = Vec::new();
+    let wave = cat.wave_speed();
+    if speed > 0.7 * wave {
+        w.push(format!(
+            "speed_kmh: {:.1} km/h is {:.0}% of the wave speed ({:.1} km/h); above 70% the model's results are doubtful",
+            speed * 3.6,
+            100.0 * speed / wave,
+            wave * 3.6
+        ));
+    }
+    let resolution = cat.length / cat.sine_terms as f64;
+    if !cat.droppers.is_empty() {
+        let spacing = cat.smallest_dropper_spacing();
+        if resolution > 0.5 * spacing {
+            w.push(format!(
+                "catenary.sine_terms: M = {} resolves half-waves of {:.2} m, not much finer than the {:.2} m dropper spacing; results depend on M (see `pancat simulate --convergence`)",
+                cat.sine_terms, resolution, spacing
+            ));
+        }
+    }
+    for (i, p) in pantographs.iter().enumerate() {
+        if let Some(st) = p.stops {
+            if st.upper > 0.2 || st.lower < -0.2 {
+                w.push(format!(
+                    "pantographs[{i}].stops: a travel beyond 0.2 m (the lumped model's range of validity) will hardly ever engage"
+                ));
+            }
+        }
+    }
+    w
 }

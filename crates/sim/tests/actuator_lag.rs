@@ -58,11 +58,11 @@ fn simulator_right_hand_side_is_the_linear_model() {
         if !series {
             s[4] = 0.0; // y_s stays 0 without a series suspension
         }
-        let contact = p.uplift_force + p.shoe_stiffness * s[0];
+        let contact = p.uplift_force() + p.shoe_stiffness() * s[0];
         let mut out = vec![0.0; ns];
         p.derivatives(&s, contact, Stop::Free, &mut out);
 
-        let a = p.state_matrix(p.shoe_stiffness, Damping::Linear, true);
+        let a = p.state_matrix(p.shoe_stiffness(), Damping::Linear, true);
         // The linear model has no y_s without a series suspension.
         let keep: Vec<usize> = (0..ns).filter(|&i| series || i != 4).collect();
         assert_eq!(a.nrows(), keep.len());

@@ -124,9 +124,9 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
     spec.duration = 1.0;
     spec.window.start = 0.0;
     let sys = System::from_spec(&spec).unwrap();
-    let ratios = pancat_sim::catenary::damping::modal_damping_ratios(&sys.modes);
+    let ratios = pancat_sim::catenary::damping::modal_damping_ratios(sys.modes());
     for mode in [0usize, 7, 19] {
-        let w = sys.modes.omega[mode];
+        let w = sys.modes().omega[mode];
         let zeta = 0.6 / (2.0 * w) + 2e-4 * w / 2.0;
         assert!((ratios[mode] - zeta).abs() <= 1e-15 * zeta);
         let z0 = 1e-3;
@@ -134,16 +134,16 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
         y[mode] = z0;
         let mut rk4 = pancat_sim::integrator::Rk4::new(&sys);
         let mut stops = vec![Default::default()];
-        for k in 0..sys.steps {
+        for k in 0..sys.steps() {
             rk4.step(
                 &sys,
-                k as f64 * sys.time_step,
-                sys.time_step,
+                k as f64 * sys.time_step(),
+                sys.time_step(),
                 &mut y,
                 &mut stops,
             );
         }
-        let t = sys.steps as f64 * sys.time_step;
+        let t = sys.steps() as f64 * sys.time_step();
         let wd = w * (1.0 - zeta * zeta).sqrt();
         let exact = z0
             * (-zeta * w * t).exp()

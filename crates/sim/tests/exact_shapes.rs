@@ -18,15 +18,15 @@ mod common;
 
 /// φ_i(x) = Σ_m B_mi sin(mπx/L) for every kept mode, term by term.
 fn exact_shapes(sys: &System, x: f64) -> Vec<f64> {
-    let m_terms = sys.modes.catenary.sine_terms;
-    let l = sys.modes.catenary.length;
+    let m_terms = sys.modes().catenary.sine_terms;
+    let l = sys.modes().catenary.length;
     let s: Vec<f64> = (1..=m_terms)
         .map(|m| (m as f64 * std::f64::consts::PI * x / l).sin())
         .collect();
     (0..sys.n_modes())
         .map(|i| {
             (0..m_terms)
-                .map(|m| sys.modes.amplitudes[(m_terms + m, i)] * s[m])
+                .map(|m| sys.modes().amplitudes[(m_terms + m, i)] * s[m])
                 .sum()
         })
         .collect()
@@ -44,29 +44,29 @@ fn fill(sys: &System, shapes: &mut ContactShapes, t: f64) {
 /// ΔF of the reference run.
 fn reference_delta_f(sys: &System) -> f64 {
     let n = sys.state_len();
-    let dt = sys.time_step;
+    let dt = sys.time_step();
     let mut y = sys.initial_state();
     let mut k: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; n]);
     let mut stage = vec![0.0; n];
     let mut shapes: [ContactShapes; 3] = std::array::from_fn(|_| ContactShapes::new(sys));
     let mut c = vec![None; 1];
     let stops = [Stop::Free];
-    let x0 = sys.pantographs[0].start_position;
+    let x0 = sys.pantographs()[0].start_position();
     let (entry, exit) = pancat_sim::system::time_under_catenary(
         x0,
-        sys.speed,
-        sys.modes.catenary.length,
-        sys.duration,
+        sys.speed(),
+        sys.modes().catenary.length,
+        sys.duration(),
     );
-    let mut monitor = ContactMonitor::new("reference", entry + sys.window.0, exit, false);
-    for step in 0..=sys.steps {
+    let mut monitor = ContactMonitor::new("reference", entry + sys.window().0, exit, false);
+    for step in 0..=sys.steps() {
         let t = step as f64 * dt;
         fill(sys, &mut shapes[0], t);
         sys.derivatives(&y, &stops, &shapes[0], &mut k[0], &mut c);
         if let Some((y_cat, compression)) = c[0] {
             monitor.observe(t, sys.position(0, t), y_cat, compression, 0.0);
         }
-        if step == sys.steps {
+        if step == sys.steps() {
             break;
         }
         fill(sys, &mut shapes[1], t + 0.5 * dt);
@@ -94,7 +94,7 @@ fn check(m: usize) {
     let mut spec = common::system("baseline");
     spec.catenary.sine_terms = m;
     let sys = System::from_spec(&spec).unwrap();
-    assert!(sys.pantographs[0].stops.is_none() && sys.slack.is_none());
+    assert!(sys.pantographs()[0].stops().is_none() && sys.slack().is_none());
     let ours = simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f;
     let reference = reference_delta_f(&sys);
     let rel = (ours - reference).abs() / reference;

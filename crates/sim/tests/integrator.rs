@@ -32,13 +32,13 @@ fn compare(name: &str, spec: &pancat_sim::SystemSpec, steps: usize) {
     let mut fused = Rk4::new(&sys);
     let mut textbook = common::TextbookRk4::new(&sys);
     let (mut y1, mut y2) = (sys.initial_state(), sys.initial_state());
-    let n_p = sys.pantographs.len();
+    let n_p = sys.pantographs().len();
     let (mut s1, mut s2) = (vec![Default::default(); n_p], vec![Default::default(); n_p]);
-    let dt = sys.time_step;
+    let dt = sys.time_step();
     let mut contacts = 0;
     let mut scale = vec![0.0; y1.len()];
     let mut contact_scale = vec![0.0; 2 * n_p];
-    for k in 0..steps.min(sys.steps) {
+    for k in 0..steps.min(sys.steps()) {
         let t = k as f64 * dt;
         let c1 = fused.begin(&sys, t, &y1, &s1).to_vec();
         fused.complete(&sys, t, dt, &mut y1, &mut s1);

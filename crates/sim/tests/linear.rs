@@ -427,7 +427,7 @@ fn linear_model_matches_simulation_equations() {
     let m = LinearModel::from_pantograph(&p, None, true).unwrap();
     let s = [0.012, -0.3, 0.007, 0.21, -0.004];
     let y_cat = 0.02;
-    let fc = pancat_sim::contact::compression(p.uplift_force, p.shoe_stiffness, s[0], y_cat);
+    let fc = pancat_sim::contact::compression(p.uplift_force(), p.shoe_stiffness(), s[0], y_cat);
     let mut out = [0.0; 5];
     p.derivatives(&s, fc, pancat_sim::pantograph::Stop::Free, &mut out);
     let x = nalgebra::DVector::from_row_slice(&s);
@@ -442,7 +442,7 @@ fn linear_model_matches_simulation_equations() {
         );
     }
     let y = &m.c * &x + &m.d * &u;
-    assert!((y[2] - (fc - p.uplift_force)).abs() < 1e-9);
+    assert!((y[2] - (fc - p.uplift_force())).abs() < 1e-9);
 }
 
 #[test]

@@ -27,11 +27,11 @@ fn rk4_steps_allocate_nothing() {
     let mut y = sys.initial_state();
     let mut stops = vec![Default::default(); 2];
     let before = allocations();
-    for k in 0..sys.steps {
+    for k in 0..sys.steps() {
         rk4.step(
             &sys,
-            k as f64 * sys.time_step,
-            sys.time_step,
+            k as f64 * sys.time_step(),
+            sys.time_step(),
             &mut y,
             &mut stops,
         );
@@ -43,6 +43,6 @@ fn rk4_steps_allocate_nothing() {
         0,
         "{} allocations in {} steps",
         after - before,
-        sys.steps
+        sys.steps()
     );
 }

@@ -28,11 +28,11 @@ fn rk4_steps_with_slack_droppers_allocate_nothing() {
     let mut y = sys.initial_state();
     let mut stops = vec![Default::default(); 1];
     let before = allocations();
-    for k in 0..sys.steps {
+    for k in 0..sys.steps() {
         rk4.step(
             &sys,
-            k as f64 * sys.time_step,
-            sys.time_step,
+            k as f64 * sys.time_step(),
+            sys.time_step(),
             &mut y,
             &mut stops,
         );

@@ -42,7 +42,7 @@ fn an_observer_sees_every_sample_the_history_records() {
     assert_eq!(observed.pantographs, plain.pantographs);
     let samples = &plain.history.as_ref().unwrap().samples;
     assert_eq!(rms.samples, samples.len());
-    assert_eq!(rms.modal_calls, sys.steps + 1);
+    assert_eq!(rms.modal_calls, sys.steps() + 1);
     let want: f64 = samples.iter().map(|s| s.f_contact * s.f_contact).sum();
     assert_eq!(rms.sum_sq, want);
     let rms_force = (rms.sum_sq / rms.samples as f64).sqrt();

@@ -52,17 +52,17 @@ fn contact_basis_matches_the_sine_series() {
     let mut spec = common::system("baseline");
     spec.catenary.sine_terms = 400;
     let sys = System::from_spec(&spec).unwrap();
-    let (m, l) = (400, sys.modes.catenary.length);
+    let (m, l) = (400, sys.modes().catenary.length);
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;
     for j in 0..97 {
         let x = j as f64 * 0.983 * l / 97.0 + 0.1;
-        let (phi, rest) = sys.modes.basis().at(x);
+        let (phi, rest) = sys.modes().basis().at(x);
         assert_eq!(rest, 0.0);
         for (i, v) in phi.iter().enumerate() {
             let direct: f64 = (0..m)
                 .map(|r| {
-                    sys.modes.amplitudes[(m + r, i)]
+                    sys.modes().amplitudes[(m + r, i)]
                         * ((r + 1) as f64 * std::f64::consts::PI * x / l).sin()
                 })
                 .sum();
@@ -89,7 +89,7 @@ fn undamped_free_vibration_keeps_its_energy() {
     p.frame_damping = 0.0;
     p.start_position = 80.0;
     let sys = System::from_spec(&spec).unwrap();
-    let p = &sys.pantographs[0];
+    let p = &sys.pantographs()[0];
     let n = sys.n_modes();
     let energy = |y: &[f64]| {
         let mut phi = vec![0.0; n];
@@ -98,19 +98,19 @@ fn undamped_free_vibration_keeps_its_energy() {
         let cat: f64 = (0..n)
             .map(|i| {
                 let velocity = y[sys.padded_modes() + i];
-                0.5 * (velocity.powi(2) + sys.modes.omega[i].powi(2) * y[i].powi(2))
+                0.5 * (velocity.powi(2) + sys.modes().omega[i].powi(2) * y[i].powi(2))
             })
             .sum();
         let s = &y[sys.pantograph_offset(0)..];
         let g = if compression > 0.0 {
-            compression.powi(2) / (2.0 * p.shoe_stiffness)
+            compression.powi(2) / (2.0 * p.shoe_stiffness())
         } else {
             0.0
         };
         cat + 0.5 * p.masses()[0] * s[1].powi(2)
             + 0.5 * p.masses()[1] * s[3].powi(2)
             + 0.5 * p.links()[0].stiffness * (s[0] - s[2]).powi(2)
-            - p.uplift_force * s[0]
+            - p.uplift_force() * s[0]
             + g
     };
     let mut y = sys.initial_state();
@@ -119,11 +119,11 @@ fn undamped_free_vibration_keeps_its_energy() {
     let mut stops = vec![Default::default()];
     let mut largest_drift: f64 = 0.0;
     let mut largest_kinetic: f64 = 0.0;
-    for k in 0..sys.steps {
+    for k in 0..sys.steps() {
         rk4.step(
             &sys,
-            k as f64 * sys.time_step,
-            sys.time_step,
+            k as f64 * sys.time_step(),
+            sys.time_step(),
             &mut y,
             &mut stops,
         );
@@ -145,19 +145,19 @@ fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     spec.catenary.sag = 0.08;
     // The thesis's definition (A.68): the sag at midspan, here x = L/2.
     let sys = System::from_spec(&spec).unwrap();
-    let z = &sys.modes.sag_displacement;
+    let z = &sys.modes().sag_displacement;
     assert_relative_eq!(
-        -sys.modes.contact_wire_displacement(z, 98.3),
+        -sys.modes().contact_wire_displacement(z, 98.3),
         0.08,
         max_relative = 1e-9
     );
     // Or the lowest point of the wire.
     spec.catenary.sag_reference = pancat_sim::spec::SagReference::Maximum;
     let sys = System::from_spec(&spec).unwrap();
-    let z = &sys.modes.sag_displacement;
+    let z = &sys.modes().sag_displacement;
     let deepest = (0..=2000)
         .map(|j| {
-            -sys.modes
+            -sys.modes()
                 .contact_wire_displacement(z, j as f64 * 196.6 / 2000.0)
         })
         .fold(f64::MIN, f64::max);

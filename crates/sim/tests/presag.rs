@@ -69,12 +69,12 @@ fn a_standing_pantograph_meets_the_wire_on_its_static_shape() {
     )
     .unwrap();
     let h = r.history.as_ref().unwrap();
-    let want = sys.modes.static_profile(x);
-    assert!((want - target(&sys.modes.catenary, 0.055, x)).abs() < 1e-5);
+    let want = sys.modes().static_profile(x);
+    assert!((want - target(&sys.modes().catenary, 0.055, x)).abs() < 1e-5);
     // The pantograph starts on the wire's static height, pressing with its
     // 1 N: the wire stays on its static shape to within 1 N over the
     // catenary's stiffness (a few kN/m), and the uplift is measured from it.
-    let k = sys.modes.static_stiffness(x);
+    let k = sys.modes().static_stiffness(x);
     assert!(k > 1000.0 && k < 20000.0, "{k}");
     assert_eq!(h.samples[0].y_head, want);
     assert_eq!(h.samples[0].f_contact, 1.0);
@@ -87,12 +87,15 @@ fn a_standing_pantograph_meets_the_wire_on_its_static_shape() {
     for (j, &xj) in snap.x.iter().enumerate().step_by(37) {
         assert_eq!(
             snap.contact_wire[j],
-            sys.modes.static_displacement(xj, true)
+            sys.modes().static_displacement(xj, true)
         );
-        assert_eq!(snap.messenger[j], sys.modes.static_displacement(xj, false));
+        assert_eq!(
+            snap.messenger[j],
+            sys.modes().static_displacement(xj, false)
+        );
     }
     // The messenger sags far more (it carries both wires' weight).
-    assert!(sys.modes.static_displacement(247.5, false) < -0.3);
+    assert!(sys.modes().static_displacement(247.5, false) < -0.3);
     let up = r.pantographs[0].peak_uplift.displacement;
     assert!(up > 0.0 && up < 2.0 / k, "{up}");
 }

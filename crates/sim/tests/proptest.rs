@@ -266,10 +266,10 @@ fn valid_systems_are_rejected_cleanly_or_run_to_finite_metrics() {
             prop_assert!(report.is_ok(), "{:?}", report.err());
             let report = report.unwrap();
             prop_assert_eq!(report.pantographs.len(), spec.pantographs.len());
-            prop_assert!(report.steps <= sys.steps);
+            prop_assert!(report.steps <= sys.steps());
             match &report.status {
                 RunStatus::Completed => {
-                    prop_assert_eq!(report.steps, sys.steps);
+                    prop_assert_eq!(report.steps, sys.steps());
                     for m in &report.pantographs {
                         prop_assert!(m.all_finite(), "non-finite metric: {:?}", m);
                         prop_assert!(m.min_force >= 0.0 && m.min_force <= m.max_force, "{:?}", m);

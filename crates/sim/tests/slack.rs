@@ -30,22 +30,22 @@ fn on(within: f64) -> Option<SlackDroppersSpec> {
 /// contact forces.
 fn tensions(spec: &SystemSpec) -> (Vec<Vec<f64>>, Vec<f64>) {
     let sys = System::from_spec(spec).unwrap();
-    let t0 = sys.modes.dropper_tension.clone().unwrap();
-    let cat = &sys.modes.catenary;
+    let t0 = sys.modes().dropper_tension.clone().unwrap();
+    let cat = &sys.modes().catenary;
     let psi: Vec<Vec<f64>> = cat
         .droppers
         .iter()
-        .map(|d| sys.modes.dropper_shapes(d.position))
+        .map(|d| sys.modes().dropper_shapes(d.position))
         .collect();
     let mut rk4 = Rk4::new(&sys);
     let mut y = sys.initial_state();
     let mut stops = vec![Default::default()];
     let (mut out, mut forces) = (Vec::new(), Vec::new());
-    for k in 0..sys.steps {
-        let t = k as f64 * sys.time_step;
+    for k in 0..sys.steps() {
+        let t = k as f64 * sys.time_step();
         let c = rk4.begin(&sys, t, &y, &stops)[0];
         forces.push(c.map_or(0.0, |(_, f)| f.max(0.0)));
-        rk4.complete(&sys, t, sys.time_step, &mut y, &mut stops);
+        rk4.complete(&sys, t, sys.time_step(), &mut y, &mut stops);
         let z = &y[..sys.n_modes()];
         out.push(
             (0..cat.droppers.len())
@@ -65,7 +65,7 @@ fn a_dropper_at_the_pantograph_slackens_and_carries_no_force_meanwhile() {
     let (slack, f_slack) = tensions(&modern(on(20.0)));
     // Static tensions: the droppers carry the contact wire's weight.
     let sys = System::from_spec(&modern(on(20.0))).unwrap();
-    let t0 = sys.modes.dropper_tension.clone().unwrap();
+    let t0 = sys.modes().dropper_tension.clone().unwrap();
     assert!(t0.iter().all(|t| *t > 0.0));
     // Some dropper's linear spring would push (negative tension) in the
     // linear catenary, and goes slack in the other.

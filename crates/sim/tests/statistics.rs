@@ -458,7 +458,7 @@ fn default_settings_that_do_not_fit_leave_the_system_valid() {
     spec.duration = 0.01;
     spec.window.start = 0.0;
     let sys = System::from_spec(&spec).unwrap();
-    let why = sys.statistics.as_ref().unwrap_err();
+    let why = sys.statistics().unwrap_err();
     assert!(
         why.contains("the zero-phase filter needs more than 15"),
         "{why}"

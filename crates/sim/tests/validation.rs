@@ -439,7 +439,7 @@ fn stand_alone_catenary_and_pantograph_errors_have_no_prefix() {
 fn modes_of_another_catenary_are_refused() {
     let a = SystemSpec::from_json(&text(&[])).unwrap();
     let b = SystemSpec::from_json(&text(&[("catenary.sag", json!(0.05))])).unwrap();
-    let modes = System::from_spec(&a).unwrap().modes;
+    let modes = System::from_spec(&a).unwrap().modes().clone();
     match System::with_modes(&b, modes) {
         Err(SimError::Invalid { field, rule }) => {
             assert_eq!(field, "catenary");
@@ -555,25 +555,25 @@ fn clean(sets: &[(&str, Value)]) -> System {
 
 #[test]
 fn clean_system_has_no_warning() {
-    assert_eq!(clean(&[]).warnings, Vec::<String>::new());
+    assert_eq!(clean(&[]).warnings(), Vec::<String>::new());
 }
 
 #[test]
 fn warns_speed_above_70_percent_of_the_wave_speed() {
     let sys = clean(&[("speed_kmh", json!(400.0))]);
-    assert_eq!(sys.warnings.len(), 1, "{:?}", sys.warnings);
+    assert_eq!(sys.warnings().len(), 1, "{:?}", sys.warnings());
     assert!(
-        sys.warnings[0].starts_with("speed_kmh: 400.0 km/h is 84% of the wave speed"),
+        sys.warnings()[0].starts_with("speed_kmh: 400.0 km/h is 84% of the wave speed"),
         "{:?}",
-        sys.warnings
+        sys.warnings()
     );
     // 70% exactly is not warned about.
-    let wave_kmh = sys.modes.catenary.wave_speed() * 3.6;
+    let wave_kmh = sys.modes().catenary.wave_speed() * 3.6;
     assert!(clean(&[("speed_kmh", json!(0.69 * wave_kmh))])
-        .warnings
+        .warnings()
         .is_empty());
     let r = simulate(&sys, &RunOptions::default()).unwrap();
-    assert_eq!(r.warnings, sys.warnings);
+    assert_eq!(r.warnings, sys.warnings());
 }
 
 #[test]
@@ -587,12 +587,12 @@ fn warns_stops_beyond_the_model_range() {
         json!({"lower": -0.25, "upper": 0.05}),
     )]);
     for sys in [upper, lower] {
-        assert_eq!(sys.warnings.len(), 1, "{:?}", sys.warnings);
-        assert!(sys.warnings[0].starts_with("pantographs[0].stops: a travel beyond 0.2 m"));
+        assert_eq!(sys.warnings().len(), 1, "{:?}", sys.warnings());
+        assert!(sys.warnings()[0].starts_with("pantographs[0].stops: a travel beyond 0.2 m"));
     }
     assert!(
         clean(&[("pantographs[0].stops", json!({"lower": -0.2, "upper": 0.2}))])
-            .warnings
+            .warnings()
             .is_empty()
     );
 }
@@ -600,10 +600,10 @@ fn warns_stops_beyond_the_model_range() {
 #[test]
 fn warns_sine_terms_too_few_for_the_dropper_spacing() {
     let sys = build(&[("duration", json!(1.0)), ("window.start", json!(0.2))]).unwrap();
-    assert_eq!(sys.warnings.len(), 1, "{:?}", sys.warnings);
+    assert_eq!(sys.warnings().len(), 1, "{:?}", sys.warnings());
     assert!(
-        sys.warnings[0].starts_with("catenary.sine_terms: M = 20 resolves half-waves of 9.83 m, not much finer than the 5.46 m dropper spacing"),
+        sys.warnings()[0].starts_with("catenary.sine_terms: M = 20 resolves half-waves of 9.83 m, not much finer than the 5.46 m dropper spacing"),
         "{:?}",
-        sys.warnings
+        sys.warnings()
     );
 }

@@ -297,7 +297,7 @@ fn time_outputs(sys: &System, r: &RunReport, out: &mut Outputs) {
         put("peak_position", m.peak_uplift.position);
         put(
             "peak_span_position",
-            span_position(&sys.modes.catenary, m.peak_uplift.position),
+            span_position(&sys.modes().catenary, m.peak_uplift.position),
         );
         put("peak_uplift", m.peak_uplift.displacement);
         put("separations", m.separations.count as f64);
@@ -317,7 +317,7 @@ fn time_outputs(sys: &System, r: &RunReport, out: &mut Outputs) {
             put("stat_losses", d.losses_of_contact.count as f64);
         }
         if let Some((lo, hi)) = m.actuator_force {
-            let up = sys.pantographs[p].uplift_force;
+            let up = sys.pantographs()[p].uplift_force();
             put("actuator_min", lo);
             put("actuator_max", hi);
             put("control_force_min", lo + up);

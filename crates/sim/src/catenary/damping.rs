@@ -8,13 +8,13 @@
 //! its two real decay rates bound the RK4 step, see
 //! [`crate::system::System::stability_limit`] and [`modal_step_limit`]).
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::error::{invalid, non_negative, SimError};
 use crate::spec::{RayleighSpec, DEFAULT_DAMPING_RATIO};
 
 /// A validated Rayleigh damping.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Rayleigh {
     /// Mass-proportional coefficient α, 1/s.
     pub alpha: f64,

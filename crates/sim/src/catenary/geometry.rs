@@ -3,7 +3,7 @@
 //! element is checked in its own file ([`super::element`] lists them); this
 //! file expands the layout and puts the lists together.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::damping::Rayleigh;
 use super::point_mass::PointMass;
@@ -14,7 +14,7 @@ use crate::spec::{
 };
 
 /// A wire's properties (tension N, density kg/m, bending stiffness N·m²).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Wire {
     /// Tension, N.
     pub tension: f64,
@@ -25,7 +25,7 @@ pub struct Wire {
 }
 
 /// A point spring at a position (m) with a stiffness (N/m).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PointSpring {
     /// Position from the left end, m.
     pub position: f64,
@@ -34,7 +34,7 @@ pub struct PointSpring {
 }
 
 /// A validated simple catenary.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Catenary {
     /// Total length, m.
     pub length: f64,

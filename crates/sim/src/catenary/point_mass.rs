@@ -6,7 +6,7 @@
 //! its weight −m·s per unit downward acceleration to the static load.
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::element::{add_to_wire, point_matrix, sines, wire_offset, Element, MassMatrix};
 use super::geometry::Catenary;
@@ -14,7 +14,7 @@ use crate::error::{invalid, positive, SimError};
 use crate::spec::{PointMassSpec, WireName};
 
 /// A validated point mass.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PointMass {
     /// Position from the left end, m.
     pub position: f64,

@@ -21,7 +21,7 @@
 //! (encumbrance + messenger displacement − contact-wire displacement).
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::element::sines;
 use super::geometry::Catenary;
@@ -29,7 +29,7 @@ use crate::error::{invalid, non_negative, positive, SimError};
 use crate::spec::PreSagSpec;
 
 /// A validated pre-sag.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PreSag {
     /// Depth at midspan, m.
     pub depth: f64,

@@ -9,7 +9,7 @@
 //! error, and together they are one stiffer support).
 
 use nalgebra::{DMatrix, DVector};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::element::{add_to_wire, point_matrix, sines, Element, MassMatrix};
 use super::geometry::Catenary;
@@ -18,7 +18,7 @@ use crate::error::{invalid, non_negative, positive, SimError};
 use crate::spec::{SteadyArmLayoutSpec, SteadyArmSpec};
 
 /// A validated steady arm on the contact wire.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SteadyArm {
     /// Position from the left end, m.
     pub position: f64,

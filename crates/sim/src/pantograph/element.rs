@@ -34,12 +34,12 @@
 //! and tests: a closed-form response of a chain carrying it
 //! (`tests/lumped.rs`).
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::error::{invalid, non_negative, SimError};
 
 /// The elements of one link, in parallel (SI: N/m, N·s/m).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct LinkElements {
     /// Spring, N/m.
     pub stiffness: f64,

@@ -75,7 +75,7 @@ pub const MAX_STATES: usize = 2 * MAX_MASSES + 2;
 pub const PANTOGRAPH_STATES: usize = 5;
 
 /// Stops on one link between two masses.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Stops {
     /// The link (joining mass `link` to mass `link + 1`).
     pub link: usize,
@@ -86,7 +86,7 @@ pub struct Stops {
 }
 
 /// The series (air-cylinder) suspension.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Series {
     /// The mass it holds.
     pub mass: usize,
@@ -97,7 +97,7 @@ pub struct Series {
 }
 
 /// Which file form a pantograph was written in (it names the states).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Form {
     /// `head_mass`, `frame_mass`, ...: states y_h, v_h, y_f, v_f.
     TwoMass,
@@ -106,22 +106,26 @@ pub enum Form {
 }
 
 /// A validated pantograph (see the module docs).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Its fields are private: a pantograph is made only by
+/// [`Pantograph::from_spec`], so every one has passed its checks, and it is
+/// not deserialisable (read a [`PantographSpec`] instead).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Pantograph {
     /// Display name.
-    pub name: String,
+    pub(crate) name: String,
     /// The file form it was given in.
-    pub form: Form,
+    pub(crate) form: Form,
     /// Shoe stiffness K_s, N/m.
-    pub shoe_stiffness: f64,
+    pub(crate) shoe_stiffness: f64,
     /// Uplift force F_0, N.
-    pub uplift_force: f64,
+    pub(crate) uplift_force: f64,
     /// The stops, if any.
-    pub stops: Option<Stops>,
+    pub(crate) stops: Option<Stops>,
     /// The series suspension, if any.
-    pub series: Option<Series>,
+    pub(crate) series: Option<Series>,
     /// Position at t = 0, m.
-    pub start_position: f64,
+    pub(crate) start_position: f64,
     n: usize,
     mass: [f64; MAX_MASSES],
     links: [LinkElements; MAX_MASSES],
@@ -332,6 +336,41 @@ impl Pantograph {
             series_mass,
             upper_attachments: actuator != n - 1 || series_mass != n - 1,
         })
+    }
+
+    /// Display name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The file form it was given in.
+    pub fn form(&self) -> Form {
+        self.form
+    }
+
+    /// Shoe stiffness K_s, N/m.
+    pub fn shoe_stiffness(&self) -> f64 {
+        self.shoe_stiffness
+    }
+
+    /// Uplift force F_0, N.
+    pub fn uplift_force(&self) -> f64 {
+        self.uplift_force
+    }
+
+    /// The stops, if any.
+    pub fn stops(&self) -> Option<Stops> {
+        self.stops
+    }
+
+    /// The series suspension, if any.
+    pub fn series(&self) -> Option<Series> {
+        self.series
+    }
+
+    /// Position at t = 0, m.
+    pub fn start_position(&self) -> f64 {
+        self.start_position
     }
 
     /// Number of masses n.

@@ -4,8 +4,9 @@
 
 use crate::catenary::Catenary;
 use crate::error::{invalid, SimError};
-use crate::spec::{StatisticsSpec, StatisticsWindowSpec, SystemSpec};
-use crate::system::time_under_catenary;
+use crate::pantograph::Pantograph;
+use crate::spec::{StatisticsSpec, StatisticsWindowSpec};
+use crate::system::{time_under_catenary, RunSettings};
 
 use super::filter::{LowPass, PADDING};
 
@@ -35,13 +36,18 @@ fn span_ends(catenary: &Catenary) -> Vec<f64> {
 }
 
 impl StatisticsSettings {
-    /// Checks `spec.statistics` (or the defaults when it is absent) against
-    /// the system. Errors name the field (`statistics.lowpass_hz`,
+    /// Checks the run's statistics settings ([`RunSettings::statistics`],
+    /// or the defaults when they are absent) against the pantographs and
+    /// the catenary. Errors name the field (`statistics.lowpass_hz`,
     /// `statistics.window.spans.to`, ...).
-    pub fn from_spec(spec: &SystemSpec, catenary: &Catenary) -> Result<Self, SimError> {
+    pub fn new(
+        run: &RunSettings,
+        pantographs: &[Pantograph],
+        catenary: &Catenary,
+    ) -> Result<Self, SimError> {
         let default = StatisticsSpec::default();
-        let st = spec.statistics.as_ref().unwrap_or(&default);
-        let dt = spec.time_step;
+        let st = run.statistics().unwrap_or(&default);
+        let dt = run.time_step();
         let nyquist = 0.5 / dt;
         if !(st.lowpass_hz.is_finite() && st.lowpass_hz > 0.0 && st.lowpass_hz < nyquist) {
             return Err(invalid(
@@ -59,14 +65,17 @@ impl StatisticsSettings {
             ));
         }
         let length = catenary.length;
-        let speed = spec.speed_kmh / 3.6;
+        let speed = run.speed();
         // The window as positions (m) or as times after entry (s).
         enum Span {
             Relative(f64, Option<f64>),
             Positions(f64, f64, &'static str),
         }
         let window = match &st.window {
-            None => Span::Relative(spec.window.start, spec.window.end),
+            None => {
+                let (start, end) = run.window();
+                Span::Relative(start, end)
+            }
             Some(StatisticsWindowSpec::Time(w)) => {
                 if !(w.start.is_finite() && w.start >= 0.0) {
                     return Err(invalid(
@@ -131,10 +140,10 @@ impl StatisticsSettings {
                 Span::Positions(ends[s.from - 1], ends[s.to], "statistics.window.spans")
             }
         };
-        let mut windows = Vec::with_capacity(spec.pantographs.len());
-        for (i, p) in spec.pantographs.iter().enumerate() {
+        let mut windows = Vec::with_capacity(pantographs.len());
+        for (i, p) in pantographs.iter().enumerate() {
             let x0 = p.start_position;
-            let (entry, exit) = time_under_catenary(x0, speed, length, spec.duration);
+            let (entry, exit) = time_under_catenary(x0, speed, length, run.duration());
             let first = (entry / dt - TIME_EPS).ceil();
             let last = (exit / dt + TIME_EPS).floor();
             let samples = (last - first + 1.0).max(0.0);

@@ -46,7 +46,7 @@ impl TextbookRk4 {
             k: std::array::from_fn(|_| vec![0.0; n]),
             stage: vec![0.0; n],
             phi: vec![0.0; sys.n_modes()],
-            contacts: vec![None; sys.pantographs.len()],
+            contacts: vec![None; sys.pantographs().len()],
             shapes: std::array::from_fn(|_| ContactShapes::new(sys)),
             last_end: None,
         }
@@ -88,8 +88,8 @@ impl TextbookRk4 {
         for i in 0..y.len() {
             y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        for (p, pant) in sys.pantographs.iter().enumerate() {
-            if pant.stops.is_none() {
+        for (p, pant) in sys.pantographs().iter().enumerate() {
+            if pant.stops().is_none() {
                 continue;
             }
             if let Some((_, compression)) = sys.contact(p, t + dt, y, &mut self.phi) {

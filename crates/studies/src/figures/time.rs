@@ -227,7 +227,7 @@ pub(super) fn snapshots(
         system_spec(&resolved.points[r].system).map_err(|e| StudyError::Figure(e.to_string()))?;
     let towers: Vec<f64> = build(&spec, modes)
         .map_err(|e| StudyError::Figure(e.to_string()))?
-        .modes
+        .modes()
         .catenary
         .towers
         .iter()
