@@ -30,7 +30,7 @@ fn main() {
         let t0 = std::time::Instant::now();
         for _ in 0..reps.div_ceil(10) {
             match what {
-                "modes" => acc += Modes::compute(&catenary).unwrap().omega[0],
+                "modes" => acc += Modes::compute(&catenary).unwrap().omega()[0],
                 "step" => {
                     acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
                 }

@@ -99,7 +99,7 @@ fn mode_shapes_have_their_largest_contact_wire_term_positive() {
     for (name, m) in [("baseline", 20), ("modern-high-speed", 200)] {
         let modes = Modes::compute(&catenary(name, m)).unwrap();
         for i in 0..modes.n_modes() {
-            let b = modes.amplitudes.column(i).rows(m, m).into_owned();
+            let b = modes.amplitudes().column(i).rows(m, m).into_owned();
             let largest = b
                 .iter()
                 .copied()

@@ -61,7 +61,7 @@ fn point_mass_on_a_taut_wire_matches_the_frequency_equation() {
             ]}),
         );
         let modes = Modes::compute(&cat).unwrap();
-        found.push(modes.all_omega[0]);
+        found.push(modes.all_omega()[0]);
     }
     // Rayleigh–Ritz: from above, closer with every M.
     assert!(
@@ -126,7 +126,7 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
     let sys = System::from_spec(&spec).unwrap();
     let ratios = pancat_sim::catenary::damping::modal_damping_ratios(sys.modes());
     for mode in [0usize, 7, 19] {
-        let w = sys.modes().omega[mode];
+        let w = sys.modes().omega()[mode];
         let zeta = 0.6 / (2.0 * w) + 2e-4 * w / 2.0;
         assert!((ratios[mode] - zeta).abs() <= 1e-15 * zeta);
         let z0 = 1e-3;
@@ -191,7 +191,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     let MassMatrix::Full(mass) = mass else {
         panic!("point masses make the mass matrix full")
     };
-    let g = &modes.amplitudes;
+    let g = modes.amplitudes();
     let gmg = g.transpose() * &mass * g;
     let gkg = g.transpose() * &k * g;
     for i in 0..2 * m {
@@ -202,15 +202,19 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
                 "ΓᵀMΓ[{i},{j}] = {}",
                 gmg[(i, j)]
             );
-            let w2 = if i == j { modes.omega[i].powi(2) } else { 0.0 };
+            let w2 = if i == j {
+                modes.omega()[i].powi(2)
+            } else {
+                0.0
+            };
             assert!(
-                (gkg[(i, j)] - w2).abs() < 1e-9 * modes.omega[2 * m - 1].powi(2),
+                (gkg[(i, j)] - w2).abs() < 1e-9 * modes.omega()[2 * m - 1].powi(2),
                 "ΓᵀKΓ[{i},{j}]"
             );
         }
     }
     // Static: K y = −g (∫ρ s dx + Σ m_p s(x_p)) solved directly, all modes kept.
-    let gload = modes.sag_load;
+    let gload = modes.sag_load();
     let mut f = DVector::<f64>::zeros(2 * m);
     for (w, rho) in [(0, 1.08), (1, 1.35)] {
         for t in (1..=m).step_by(2) {
@@ -236,7 +240,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     let y = k.cholesky().unwrap().solve(&f);
     for x in [13.0, 52.5, 99.0, 140.0, 201.0] {
         let direct: f64 = s(x).enumerate().map(|(t, v)| y[m + t] * v).sum();
-        let modal = modes.contact_wire_displacement(&modes.sag_displacement, x);
+        let modal = modes.contact_wire_displacement(modes.sag_displacement(), x);
         assert!(
             (direct - modal).abs() < 1e-9 * 0.05,
             "x = {x}: {direct} vs {modal}"
@@ -244,7 +248,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     }
     // The sag is met where it is measured.
     let mid = cat.midspan();
-    assert!((modes.contact_wire_displacement(&modes.sag_displacement, mid) + 0.05).abs() < 1e-12);
+    assert!((modes.contact_wire_displacement(modes.sag_displacement(), mid) + 0.05).abs() < 1e-12);
 }
 
 #[test]
@@ -256,7 +260,7 @@ fn masses_lower_the_frequencies_and_leave_stiffness_alone() {
         a.mass = 0.0;
     }
     let without = Modes::compute(&bare).unwrap();
-    for (a, b) in with.all_omega.iter().zip(&without.all_omega).take(20) {
+    for (a, b) in with.all_omega().iter().zip(without.all_omega()).take(20) {
         assert!(a < b, "{a} vs {b}");
     }
     for x in [20.0, 77.0, 160.0] {

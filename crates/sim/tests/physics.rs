@@ -22,8 +22,8 @@ fn taut_string_frequencies_are_exact() {
         }
     }
     exact.sort_by(f64::total_cmp);
-    assert_eq!(modes.all_omega.len(), 2 * m);
-    for (w, e) in modes.all_omega.iter().zip(&exact) {
+    assert_eq!(modes.all_omega().len(), 2 * m);
+    for (w, e) in modes.all_omega().iter().zip(&exact) {
         assert_relative_eq!(*w, *e, max_relative = 1e-9);
     }
 }
@@ -52,7 +52,7 @@ fn contact_basis_matches_the_sine_series() {
     let mut spec = common::system("baseline");
     spec.catenary.sine_terms = 400;
     let sys = System::from_spec(&spec).unwrap();
-    let (m, l) = (400, sys.modes().catenary.length);
+    let (m, l) = (400, sys.modes().catenary().length);
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;
     for j in 0..97 {
@@ -62,7 +62,7 @@ fn contact_basis_matches_the_sine_series() {
         for (i, v) in phi.iter().enumerate() {
             let direct: f64 = (0..m)
                 .map(|r| {
-                    sys.modes().amplitudes[(m + r, i)]
+                    sys.modes().amplitudes()[(m + r, i)]
                         * ((r + 1) as f64 * std::f64::consts::PI * x / l).sin()
                 })
                 .sum();
@@ -98,7 +98,7 @@ fn undamped_free_vibration_keeps_its_energy() {
         let cat: f64 = (0..n)
             .map(|i| {
                 let velocity = y[sys.padded_modes() + i];
-                0.5 * (velocity.powi(2) + sys.modes().omega[i].powi(2) * y[i].powi(2))
+                0.5 * (velocity.powi(2) + sys.modes().omega()[i].powi(2) * y[i].powi(2))
             })
             .sum();
         let s = &y[sys.pantograph_offset(0)..];
@@ -145,7 +145,7 @@ fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     spec.catenary.sag = 0.08;
     // The thesis's definition (A.68): the sag at midspan, here x = L/2.
     let sys = System::from_spec(&spec).unwrap();
-    let z = &sys.modes().sag_displacement;
+    let z = &sys.modes().sag_displacement();
     assert_relative_eq!(
         -sys.modes().contact_wire_displacement(z, 98.3),
         0.08,
@@ -154,7 +154,7 @@ fn sagged_catenary_starts_in_equilibrium_with_the_requested_sag() {
     // Or the lowest point of the wire.
     spec.catenary.sag_reference = pancat_sim::spec::SagReference::Maximum;
     let sys = System::from_spec(&spec).unwrap();
-    let z = &sys.modes().sag_displacement;
+    let z = &sys.modes().sag_displacement();
     let deepest = (0..=2000)
         .map(|j| {
             -sys.modes()

@@ -44,7 +44,7 @@ fn the_static_contact_wire_meets_the_target_at_every_dropper() {
     assert!((modes.static_displacement(mid, true) + 0.055).abs() < 1e-10);
     assert!(modes.static_displacement(220.0, true).abs() < 1e-10);
     // The modal state starts at rest about the static shape.
-    assert!(modes.sag_displacement.iter().all(|z| *z == 0.0));
+    assert!(modes.sag_displacement().iter().all(|z| *z == 0.0));
 }
 
 #[test]
@@ -70,7 +70,7 @@ fn a_standing_pantograph_meets_the_wire_on_its_static_shape() {
     .unwrap();
     let h = r.history.as_ref().unwrap();
     let want = sys.modes().static_profile(x);
-    assert!((want - target(&sys.modes().catenary, 0.055, x)).abs() < 1e-5);
+    assert!((want - target(sys.modes().catenary(), 0.055, x)).abs() < 1e-5);
     // The pantograph starts on the wire's static height, pressing with its
     // 1 N: the wire stays on its static shape to within 1 N over the
     // catenary's stiffness (a few kN/m), and the uplift is measured from it.

@@ -30,8 +30,8 @@ fn on(within: f64) -> Option<SlackDroppersSpec> {
 /// contact forces.
 fn tensions(spec: &SystemSpec) -> (Vec<Vec<f64>>, Vec<f64>) {
     let sys = System::from_spec(spec).unwrap();
-    let t0 = sys.modes().dropper_tension.clone().unwrap();
-    let cat = &sys.modes().catenary;
+    let t0 = sys.modes().dropper_tension().unwrap();
+    let cat = sys.modes().catenary();
     let psi: Vec<Vec<f64>> = cat
         .droppers
         .iter()
@@ -65,7 +65,7 @@ fn a_dropper_at_the_pantograph_slackens_and_carries_no_force_meanwhile() {
     let (slack, f_slack) = tensions(&modern(on(20.0)));
     // Static tensions: the droppers carry the contact wire's weight.
     let sys = System::from_spec(&modern(on(20.0))).unwrap();
-    let t0 = sys.modes().dropper_tension.clone().unwrap();
+    let t0 = sys.modes().dropper_tension().unwrap();
     assert!(t0.iter().all(|t| *t > 0.0));
     // Some dropper's linear spring would push (negative tension) in the
     // linear catenary, and goes slack in the other.

@@ -568,7 +568,7 @@ fn warns_speed_above_70_percent_of_the_wave_speed() {
         sys.warnings()
     );
     // 70% exactly is not warned about.
-    let wave_kmh = sys.modes().catenary.wave_speed() * 3.6;
+    let wave_kmh = sys.modes().catenary().wave_speed() * 3.6;
     assert!(clean(&[("speed_kmh", json!(0.69 * wave_kmh))])
         .warnings()
         .is_empty());

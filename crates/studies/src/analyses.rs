@@ -191,13 +191,13 @@ pub fn evaluate(
                 "k_midspan".into(),
                 m.static_stiffness(0.5 * (s.from + s.to)),
             );
-            if let Some(t) = m.catenary.towers.first() {
+            if let Some(t) = m.catenary().towers.first() {
                 out.insert("k_tower".into(), m.static_stiffness(t.position));
             }
-            out.insert("wave_speed".into(), m.catenary.wave_speed());
+            out.insert("wave_speed".into(), m.catenary().wave_speed());
             out.insert(
                 "first_mode_hz".into(),
-                m.omega[0] / (2.0 * std::f64::consts::PI),
+                m.omega()[0] / (2.0 * std::f64::consts::PI),
             );
         }
         AnalysisSpec::Lqr {
@@ -297,7 +297,7 @@ fn time_outputs(sys: &System, r: &RunReport, out: &mut Outputs) {
         put("peak_position", m.peak_uplift.position);
         put(
             "peak_span_position",
-            span_position(&sys.modes().catenary, m.peak_uplift.position),
+            span_position(sys.modes().catenary(), m.peak_uplift.position),
         );
         put("peak_uplift", m.peak_uplift.displacement);
         put("separations", m.separations.count as f64);

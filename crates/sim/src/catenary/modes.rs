@@ -21,21 +21,27 @@ use crate::error::{invalid, SimError};
 use crate::spec::{ModeSelection, SagReference};
 
 /// The natural modes of a catenary, ready for simulation.
+///
+/// Its fields are private (read them through the accessors): modes come
+/// only from [`Modes::from_spec`] or [`Modes::compute`], so a
+/// [`crate::System`] given shared modes ([`crate::System::with_modes`],
+/// which checks that they belong to the description's catenary) gets them
+/// as computed.
 #[derive(Debug, Clone)]
 pub struct Modes {
     /// The catenary they belong to.
-    pub catenary: Catenary,
+    pub(crate) catenary: Catenary,
     /// Natural frequencies of the kept modes, rad/s, ascending.
-    pub omega: Vec<f64>,
+    pub(crate) omega: Vec<f64>,
     /// Natural frequencies of all 2M modes, rad/s, ascending.
-    pub all_omega: Vec<f64>,
+    pub(crate) all_omega: Vec<f64>,
     /// Mass-normalised amplitudes of the kept modes: column i is
     /// [A_i1..A_iM, B_i1..B_iM] (messenger terms, then contact-wire terms).
-    pub amplitudes: DMatrix<f64>,
+    pub(crate) amplitudes: DMatrix<f64>,
     /// Static modal displacements under the sag load (zero without sag).
-    pub sag_displacement: Vec<f64>,
+    pub(crate) sag_displacement: Vec<f64>,
     /// The gravity-like load per unit wire mass that gives the requested sag, m/s².
-    pub sag_load: f64,
+    pub(crate) sag_load: f64,
     basis: ContactBasis,
     /// K's Cholesky factor, for the static solutions. Computed with the
     /// modes, not on first use: it is also the check that K is positive
@@ -49,7 +55,7 @@ pub struct Modes {
     static_state: Option<DVector<f64>>,
     /// With a pre-sag: each dropper's static tension, N (in the order of
     /// [`Catenary::droppers`]).
-    pub dropper_tension: Option<Vec<f64>>,
+    pub(crate) dropper_tension: Option<Vec<f64>>,
     /// max over a grid of Σφ_i(x)², computed once on first use
     /// ([`Modes::max_inverse_mass`]).
     max_inverse_mass: std::sync::OnceLock<f64>,
@@ -327,6 +333,45 @@ impl Modes {
         self.sag_load = scale;
         self.sag_displacement = unit.iter().map(|z| z * scale).collect();
         Ok(())
+    }
+
+    /// The catenary they belong to.
+    pub fn catenary(&self) -> &Catenary {
+        &self.catenary
+    }
+
+    /// Natural frequencies of the kept modes, rad/s, ascending.
+    pub fn omega(&self) -> &[f64] {
+        &self.omega
+    }
+
+    /// Natural frequencies of all 2M modes, rad/s, ascending.
+    pub fn all_omega(&self) -> &[f64] {
+        &self.all_omega
+    }
+
+    /// Mass-normalised amplitudes of the kept modes: column i is
+    /// [A_i1..A_iM, B_i1..B_iM] (messenger terms, then contact-wire terms).
+    pub fn amplitudes(&self) -> &DMatrix<f64> {
+        &self.amplitudes
+    }
+
+    /// Static modal displacements under the sag load (zero without sag),
+    /// m·√kg.
+    pub fn sag_displacement(&self) -> &[f64] {
+        &self.sag_displacement
+    }
+
+    /// The gravity-like load per unit wire mass that gives the requested
+    /// sag, m/s².
+    pub fn sag_load(&self) -> f64 {
+        self.sag_load
+    }
+
+    /// With a pre-sag: each dropper's static tension, N (in the order of
+    /// [`Catenary::droppers`]).
+    pub fn dropper_tension(&self) -> Option<&[f64]> {
+        self.dropper_tension.as_deref()
     }
 
     /// Number of kept modes N.

@@ -68,7 +68,7 @@ pub(super) fn history(
             .map_err(|e| StudyError::Figure(e.to_string()))?;
         for &p in pantographs {
             let x0 = spec.pantographs.get(p).map_or(0.0, |q| q.start_position);
-            passages.push((color, passages_of(&m.catenary, x0, spec.speed_kmh / 3.6)));
+            passages.push((color, passages_of(m.catenary(), x0, spec.speed_kmh / 3.6)));
             let who = match (pantographs.len() > 1, rows.len() > 1) {
                 (true, true) => format!("{name}, pantograph {}", p + 1),
                 (true, false) => format!("pantograph {}", p + 1),
@@ -228,7 +228,7 @@ pub(super) fn snapshots(
     let towers: Vec<f64> = build(&spec, modes)
         .map_err(|e| StudyError::Figure(e.to_string()))?
         .modes()
-        .catenary
+        .catenary()
         .towers
         .iter()
         .map(|t| t.position)
