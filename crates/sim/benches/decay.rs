@@ -6,14 +6,10 @@
 //! 1.5×.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pancat_sim::{simulate, RunOptions, System, SystemSpec};
+use pancat_sim::{simulate, RunOptions, System};
 
 fn run_3000s(damping_ratio: f64) -> System {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems/baseline.json"
-    );
-    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut spec = pancat_sim::reference::system("baseline").unwrap();
     spec.catenary.damping_ratio = Some(damping_ratio);
     spec.duration = 3000.0;
     System::from_spec(&spec).unwrap()

@@ -12,15 +12,12 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use pancat_sim::catenary::eigen::modal_eigen;
 use pancat_sim::catenary::modes::energy_matrices;
-use pancat_sim::{Catenary, Modes, SystemSpec};
+use pancat_sim::{Catenary, Modes};
 use std::hint::black_box;
 
 fn catenary(file: &str, m: Option<usize>) -> Catenary {
-    let path = format!(
-        "{}/../../studies/systems/{file}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let name = file.strip_suffix(".json").unwrap();
+    let mut spec = pancat_sim::reference::system(name).unwrap();
     if let Some(m) = m {
         spec.catenary.sine_terms = m;
     }

@@ -16,11 +16,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
 
 fn system(file: &str, m: usize) -> SystemSpec {
-    let path = format!(
-        "{}/../../studies/systems/{file}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let name = file.strip_suffix(".json").unwrap();
+    let mut spec = pancat_sim::reference::system(name).unwrap();
     spec.catenary.sine_terms = m;
     spec
 }

@@ -15,7 +15,7 @@ use nalgebra::{Cholesky, DMatrix, SymmetricEigen};
 use pancat_sim::catenary::eigen::{modal_eigen, StiffnessFactor};
 use pancat_sim::catenary::element::MassMatrix;
 use pancat_sim::catenary::modes::energy_matrices;
-use pancat_sim::{Catenary, Modes, SystemSpec};
+use pancat_sim::{Catenary, Modes};
 use std::hint::black_box;
 
 /// This thread's CPU time (user + system), s.
@@ -94,11 +94,8 @@ fn main() {
     ];
     println!("case | old eigen | new eigen | old K factor | new K factor | Modes::compute (new) [ms, median of {batches}]");
     for (name, file, m) in cases {
-        let path = format!(
-            "{}/../../studies/systems/{file}",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let stem = file.strip_suffix(".json").unwrap();
+        let mut spec = pancat_sim::reference::system(stem).unwrap();
         if let Some(m) = m {
             spec.catenary.sine_terms = m;
         }

@@ -7,10 +7,8 @@ use pancat_sim::{simulate, RunOptions, System, SystemSpec};
 use std::hash::{DefaultHasher, Hash, Hasher};
 
 fn main() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../studies/systems/");
-    let load = |f: &str| {
-        SystemSpec::from_json(&std::fs::read_to_string(format!("{path}{f}")).unwrap()).unwrap()
-    };
+    use pancat_sim::reference;
+    let load = |f: &str| reference::system(f.strip_suffix(".json").unwrap()).unwrap();
     let mut cases: Vec<(String, SystemSpec)> = Vec::new();
     for f in ["baseline.json", "aluminium.json"] {
         let s = load(f);
@@ -20,26 +18,14 @@ fn main() {
             cases.push((format!("{f} {v}"), s));
         }
     }
-    for entry in std::fs::read_dir(path).unwrap() {
-        let p = entry.unwrap().path();
-        let f = p.file_name().unwrap().to_str().unwrap().to_string();
-        if f.ends_with(".json") && f != "baseline.json" && f != "aluminium.json" {
+    for name in reference::system_names().unwrap() {
+        let f = format!("{name}.json");
+        if f != "baseline.json" && f != "aluminium.json" {
             cases.push((f.clone(), load(&f)));
         }
     }
     // Two pantographs, one with stops, sagged, M = 23 (not a multiple of 4).
-    let mut s = load("baseline.json");
-    let mut second = s.pantographs[0].clone();
-    second.start_position = -20.0;
-    second.stops = Some(pancat_sim::spec::StopsSpec {
-        lower: -0.01,
-        upper: 0.01,
-        ..Default::default()
-    });
-    s.pantographs.push(second);
-    s.speed_kmh = 185.0;
-    s.catenary.sine_terms = 23;
-    s.catenary.sag = 0.05;
+    let s = reference::variants::two_pantographs_sagged(load("baseline.json"));
     cases.push(("two pantographs".into(), s));
     cases.sort_by(|a, b| a.0.cmp(&b.0));
     for (name, spec) in cases {

@@ -4,7 +4,7 @@
 //! time stepping or both, and prints the time per run of the fastest of 10
 //! batches and the average. SYSTEM is a file of `studies/systems/` (e.g.
 //! `three-mass.json`).
-use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
+use pancat_sim::{simulate, Catenary, Modes, RunOptions, System};
 use std::sync::Arc;
 
 fn main() {
@@ -13,11 +13,8 @@ fn main() {
     let reps: usize = args.get(2).map_or(100, |s| s.parse().unwrap());
     let what = args.get(3).map_or("whole", |s| s.as_str());
     let file = args.get(4).map_or("baseline.json", |s| s.as_str());
-    let path = format!(
-        "{}/../../studies/systems/{file}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let name = file.strip_suffix(".json").unwrap_or(file);
+    let mut spec = pancat_sim::reference::system(name).unwrap();
     spec.catenary.sine_terms = m;
     let catenary = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
     let modes = Arc::new(Modes::compute(&catenary).unwrap());

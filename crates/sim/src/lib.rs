@@ -58,6 +58,7 @@ pub mod metrics;
 pub mod observe;
 pub mod pantograph;
 pub mod path;
+pub mod reference;
 pub mod revision;
 pub mod run;
 pub mod shapes;

@@ -8,11 +8,7 @@
 use pancat_sim::{simulate, RunOptions, RunStatus, System, SystemSpec};
 
 fn baseline() -> SystemSpec {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems/baseline.json"
-    );
-    SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap()
+    pancat_sim::reference::system("baseline").unwrap()
 }
 
 /// A strongly damped catenary run long after the pantograph has left it:

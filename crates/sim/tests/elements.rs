@@ -9,6 +9,7 @@ mod common;
 use nalgebra::DVector;
 use pancat_sim::catenary::element::MassMatrix;
 use pancat_sim::catenary::modes::energy_matrices;
+use pancat_sim::reference::taut;
 use pancat_sim::{Catenary, CatenarySpec, Modes, System};
 use std::f64::consts::PI;
 
@@ -17,41 +18,20 @@ fn catenary(v: serde_json::Value) -> Catenary {
     Catenary::from_spec(&spec, "").unwrap()
 }
 
-/// The bare taut wires of `common::taut_wires` with extra keys.
+/// The bare taut wires of `pancat_sim::reference::taut` with extra keys.
 fn taut_with(m: usize, extra: serde_json::Value) -> Catenary {
-    let mut v = common::taut_wires(m);
+    let mut v = taut::taut_wires_json(m);
     for (k, x) in extra.as_object().unwrap() {
         v[k] = x.clone();
     }
     catenary(v)
 }
 
-/// The lowest root of m ω² = T k (cot ka + cot k(L − a)), k = ω/c: a point
-/// mass m at a on a taut string (tension T, density ρ, length L).
-fn point_mass_frequency(t: f64, rho: f64, l: f64, a: f64, m: f64) -> f64 {
-    let c = (t / rho).sqrt();
-    let g = |w: f64| {
-        let k = w / c;
-        t * k * (1.0 / (k * a).tan() + 1.0 / (k * (l - a)).tan()) - m * w * w
-    };
-    // g > 0 near 0; the first pole of the cotangents bounds the root.
-    let (mut lo, mut hi) = (1e-9, PI * c / a.max(l - a) * (1.0 - 1e-12));
-    assert!(g(lo) > 0.0 && g(hi) < 0.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 #[test]
 fn point_mass_on_a_taut_wire_matches_the_frequency_equation() {
     // Contact wire of `taut_wires`: 12 kN, 1 kg/m, 100 m; 10 kg at 37 m.
-    let exact = point_mass_frequency(12000.0, 1.0, 100.0, 37.0, 10.0);
+    let (t, rho) = taut::CONTACT_WIRE;
+    let exact = taut::point_mass_frequency(t, rho, taut::LENGTH, 37.0, 10.0).unwrap();
     let mut found = Vec::new();
     for m in [50, 100, 200] {
         let cat = taut_with(
@@ -89,8 +69,8 @@ fn point_mass_on_a_taut_wire_matches_the_frequency_equation() {
 #[test]
 fn steady_arm_adds_its_stiffness_at_the_support() {
     // A taut wire and a spring k at a in parallel: T L / (a (L − a)) + k.
-    let (l, t, a, k) = (100.0, 12000.0, 37.0, 5.0e4);
-    let exact = t * l / (a * (l - a)) + k;
+    let (l, t, a, k) = (taut::LENGTH, taut::CONTACT_WIRE.0, 37.0, 5.0e4);
+    let exact = taut::point_load_stiffness(t, l, a) + k;
     let mut errors = Vec::new();
     for m in [25, 100, 400] {
         let cat = taut_with(

@@ -62,18 +62,7 @@ fn cases() -> Vec<(String, SystemSpec)> {
         cases.push((f.to_string(), common::system(f)));
     }
     // Two pantographs, one with stops, sagged, M = 23 (not a multiple of 4).
-    let mut s = common::system("baseline");
-    let mut second = s.pantographs[0].clone();
-    second.start_position = -20.0;
-    second.stops = Some(StopsSpec {
-        lower: -0.01,
-        upper: 0.01,
-        ..Default::default()
-    });
-    s.pantographs.push(second);
-    s.speed_kmh = 185.0;
-    s.catenary.sine_terms = 23;
-    s.catenary.sag = 0.05;
+    let s = pancat_sim::reference::variants::two_pantographs_sagged(common::system("baseline"));
     cases.push(("two pantographs".into(), s));
     // Every element of the two-mass model at once, with the stops engaging.
     let mut s = common::system("baseline");

@@ -11,16 +11,9 @@ use counting::{allocations, count_this_thread};
 #[test]
 fn rk4_steps_allocate_nothing() {
     count_this_thread();
-    let mut spec = common::system("baseline");
     // Two pantographs, one with stops, so every branch of the step runs.
-    let mut second = spec.pantographs[0].clone();
-    second.start_position = -20.0;
-    second.stops = Some(pancat_sim::spec::StopsSpec {
-        lower: -0.01,
-        upper: 0.01,
-        ..Default::default()
-    });
-    spec.pantographs.push(second);
+    let mut spec =
+        pancat_sim::reference::variants::with_second_pantograph(common::system("baseline"));
     spec.speed_kmh = 185.0;
     let sys = System::from_spec(&spec).unwrap();
     let mut rk4 = Rk4::new(&sys);

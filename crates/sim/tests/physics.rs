@@ -3,39 +3,32 @@
 mod common;
 
 use approx::assert_relative_eq;
+use pancat_sim::reference::{energy, taut};
 use pancat_sim::{simulate, Catenary, CatenarySpec, Modes, RunOptions, System, SystemSpec};
-use std::f64::consts::PI;
 
-fn catenary(v: serde_json::Value) -> Catenary {
-    let spec: CatenarySpec = serde_json::from_value(v).unwrap();
+fn catenary(spec: CatenarySpec) -> Catenary {
     Catenary::from_spec(&spec, "").unwrap()
 }
 
 #[test]
 fn taut_string_frequencies_are_exact() {
     let m = 30;
-    let modes = Modes::compute(&catenary(common::taut_wires(m))).unwrap();
-    let mut exact: Vec<f64> = Vec::new();
-    for (t, rho) in [(9000.0f64, 0.3f64), (12000.0, 1.0)] {
-        for k in 1..=m {
-            exact.push(k as f64 * PI / 100.0 * (t / rho).sqrt());
-        }
-    }
-    exact.sort_by(f64::total_cmp);
+    let modes = Modes::compute(&catenary(taut::taut_wires(m))).unwrap();
+    let exact = taut::frequencies(m);
     assert_eq!(modes.all_omega().len(), 2 * m);
     for (w, e) in modes.all_omega().iter().zip(&exact) {
-        assert_relative_eq!(*w, *e, max_relative = 1e-9);
+        assert_relative_eq!(*w, *e, max_relative = taut::FREQUENCY_TOLERANCE);
     }
 }
 
 #[test]
 fn static_point_load_converges_to_the_taut_wire_solution() {
     // Deflection of a taut wire under a point load P at a: P a (L − a) / (T L).
-    let (l, t, a) = (100.0, 12000.0, 37.0);
-    let exact_stiffness = t * l / (a * (l - a));
+    let a = 37.0;
+    let exact_stiffness = taut::point_load_stiffness(taut::CONTACT_WIRE.0, taut::LENGTH, a);
     let mut errors = Vec::new();
     for m in [25, 100, 400] {
-        let modes = Modes::compute(&catenary(common::taut_wires(m))).unwrap();
+        let modes = Modes::compute(&catenary(taut::taut_wires(m))).unwrap();
         let k = modes.static_stiffness(a);
         errors.push((k / exact_stiffness - 1.0).abs());
     }
@@ -73,48 +66,16 @@ fn contact_basis_matches_the_sine_series() {
     assert!(worst < 1e-12 * scale, "{worst:e} against {scale:e}");
 }
 
-/// Energy of a standing, undamped pantograph on an undamped catenary:
-/// E = Σ ½(ż² + ω²z²) + ½M_h v_h² + ½M_f v_f² + ½K_h (y_h − y_f)² − F_0 y_h + G(y_h − y_cat),
-/// with G(d) = (F_0 + K_s d)²/(2K_s) in contact, 0 otherwise (the contact law's potential).
+/// Energy of a standing, undamped pantograph on an undamped catenary
+/// ([`pancat_sim::reference::energy`]): the run must keep it.
 #[test]
 fn undamped_free_vibration_keeps_its_energy() {
-    let mut spec = common::system("baseline");
-    spec.catenary.damping_ratio = Some(0.0);
-    spec.speed_kmh = 0.0;
-    spec.time_step = 1e-4;
-    spec.duration = 2.0;
-    spec.window.start = 0.0;
-    let p = &mut spec.pantographs[0];
-    p.head_damping = 0.0;
-    p.frame_damping = 0.0;
-    p.start_position = 80.0;
+    let spec = energy::standing_undamped(common::system("baseline"));
     let sys = System::from_spec(&spec).unwrap();
     let p = &sys.pantographs()[0];
-    let n = sys.n_modes();
-    let energy = |y: &[f64]| {
-        let mut phi = vec![0.0; n];
-        let (y_cat, compression) = sys.contact(0, 0.0, y, &mut phi).unwrap();
-        let _ = y_cat;
-        let cat: f64 = (0..n)
-            .map(|i| {
-                let velocity = y[sys.padded_modes() + i];
-                0.5 * (velocity.powi(2) + sys.modes().omega()[i].powi(2) * y[i].powi(2))
-            })
-            .sum();
-        let s = &y[sys.pantograph_offset(0)..];
-        let g = if compression > 0.0 {
-            compression.powi(2) / (2.0 * p.shoe_stiffness())
-        } else {
-            0.0
-        };
-        cat + 0.5 * p.masses()[0] * s[1].powi(2)
-            + 0.5 * p.masses()[1] * s[3].powi(2)
-            + 0.5 * p.links()[0].stiffness * (s[0] - s[2]).powi(2)
-            - p.uplift_force() * s[0]
-            + g
-    };
+    let total = |y: &[f64]| energy::energy(&sys, y);
     let mut y = sys.initial_state();
-    let e0 = energy(&y);
+    let e0 = total(&y);
     let mut rk4 = pancat_sim::integrator::Rk4::new(&sys);
     let mut stops = vec![Default::default()];
     let mut largest_drift: f64 = 0.0;
@@ -127,14 +88,14 @@ fn undamped_free_vibration_keeps_its_energy() {
             &mut y,
             &mut stops,
         );
-        largest_drift = largest_drift.max((energy(&y) - e0).abs());
+        largest_drift = largest_drift.max((total(&y) - e0).abs());
         largest_kinetic =
             largest_kinetic.max(0.5 * p.masses()[1] * y[sys.pantograph_offset(0) + 3].powi(2));
     }
     // The system does move (energy is exchanged), and the total stays put.
     assert!(largest_kinetic > 1e-3, "{largest_kinetic}");
     assert!(
-        largest_drift < 1e-8 * e0.abs().max(1.0),
+        largest_drift < energy::ENERGY_TOLERANCE * e0.abs().max(1.0),
         "drift {largest_drift} of {e0}"
     );
 }

@@ -18,8 +18,7 @@ fn fnv1a(h: &mut u64, bytes: &[u8]) {
 }
 
 fn load(f: &str) -> SystemSpec {
-    let path = format!("{}/../../studies/systems/{f}", env!("CARGO_MANIFEST_DIR"));
-    SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap()
+    pancat_sim::reference::system(f.strip_suffix(".json").unwrap()).unwrap()
 }
 
 /// The systems of the golden digest: baseline and aluminium at three
@@ -34,19 +33,9 @@ fn cases() -> Vec<SystemSpec> {
             cases.push(s);
         }
     }
-    let mut s = load("baseline.json");
-    let mut second = s.pantographs[0].clone();
-    second.start_position = -20.0;
-    second.stops = Some(pancat_sim::spec::StopsSpec {
-        lower: -0.01,
-        upper: 0.01,
-        link: 0,
-    });
-    s.pantographs.push(second);
-    s.speed_kmh = 185.0;
-    s.catenary.sine_terms = 23;
-    s.catenary.sag = 0.05;
-    cases.push(s);
+    cases.push(pancat_sim::reference::variants::two_pantographs_sagged(
+        load("baseline.json"),
+    ));
     cases
 }
 

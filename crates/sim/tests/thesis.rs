@@ -3,6 +3,10 @@
 
 mod common;
 
+use pancat_sim::reference::thesis::{
+    within, ALUMINIUM_170_DELTA_F, LOSS_OF_CONTACT_BAND, LOSS_OF_CONTACT_KMH, TABLE_3_3,
+    TABLE_3_3_TOLERANCE,
+};
 use pancat_sim::{simulate, ContactMetrics, RunOptions, RunStatus, System, SystemSpec};
 
 fn run(spec: &SystemSpec) -> ContactMetrics {
@@ -12,44 +16,38 @@ fn run(spec: &SystemSpec) -> ContactMetrics {
     r.pantographs[0].clone()
 }
 
-fn within(ours: f64, thesis: f64, tolerance: f64) -> bool {
-    (ours / thesis - 1.0).abs() <= tolerance
-}
-
-/// Table 3.3: speed, time (s), location (m) and size (m) of the largest
-/// displacement, contact-force variation (N).
-const TABLE_3_3: [(f64, f64, f64, f64, f64); 3] = [
-    (135.0, 0.864, 32.4, 0.090, 54.7),
-    (150.0, 0.839, 35.0, 0.094, 87.5),
-    (170.0, 0.788, 37.2, 0.100, 130.0),
-];
-
 #[test]
 fn table_3_3_baseline_versus_speed() {
     let mut spec = common::system("baseline");
-    for (speed, time, location, displacement, delta_f) in TABLE_3_3 {
+    let tol = TABLE_3_3_TOLERANCE;
+    for row in TABLE_3_3 {
+        let speed = row.speed_kmh;
         spec.speed_kmh = speed;
         let m = run(&spec);
         let p = m.peak_uplift;
         assert!(
-            within(m.delta_f, delta_f, 0.05),
-            "{speed} km/h: ΔF {} vs {delta_f}",
-            m.delta_f
+            within(m.delta_f, row.delta_f, tol.delta_f),
+            "{speed} km/h: ΔF {} vs {}",
+            m.delta_f,
+            row.delta_f
         );
         assert!(
-            within(p.time, time, 0.03),
-            "{speed} km/h: time {} vs {time}",
-            p.time
+            within(p.time, row.time, tol.time),
+            "{speed} km/h: time {} vs {}",
+            p.time,
+            row.time
         );
         assert!(
-            within(p.position, location, 0.03),
-            "{speed} km/h: x {} vs {location}",
-            p.position
+            within(p.position, row.position, tol.position),
+            "{speed} km/h: x {} vs {}",
+            p.position,
+            row.position
         );
         assert!(
-            within(p.displacement, displacement, 0.05),
-            "{speed} km/h: uplift {} vs {displacement}",
-            p.displacement
+            within(p.displacement, row.displacement, tol.displacement),
+            "{speed} km/h: uplift {} vs {}",
+            p.displacement,
+            row.displacement
         );
         assert_eq!(m.separations.count, 0, "{speed} km/h keeps contact");
     }
@@ -62,9 +60,10 @@ fn baseline_loses_contact_between_172_and_180_kmh() {
         spec.speed_kmh = v;
         run(spec).lost_contact()
     };
+    let (kept, gone) = LOSS_OF_CONTACT_BAND;
     assert!(!lost(&mut spec, 170.0));
-    assert!(lost(&mut spec, 180.0));
-    let (mut lo, mut hi) = (170.0, 180.0);
+    assert!(lost(&mut spec, gone));
+    let (mut lo, mut hi) = (170.0, gone);
     while hi - lo > 0.25 {
         let mid = 0.5 * (lo + hi);
         if lost(&mut spec, mid) {
@@ -74,15 +73,20 @@ fn baseline_loses_contact_between_172_and_180_kmh() {
         }
     }
     assert!(
-        (172.0..=180.0).contains(&hi),
-        "onset at {hi} km/h (thesis: 175)"
+        (kept..=gone).contains(&hi),
+        "onset at {hi} km/h (thesis: {LOSS_OF_CONTACT_KMH})"
     );
 }
 
 #[test]
 fn aluminium_catenary_at_170_kmh() {
     let m = run(&common::system("aluminium"));
-    assert!(within(m.delta_f, 63.0, 0.08), "ΔF {} vs 63 N", m.delta_f);
+    let (thesis, tolerance) = ALUMINIUM_170_DELTA_F;
+    assert!(
+        within(m.delta_f, thesis, tolerance),
+        "ΔF {} vs {thesis} N",
+        m.delta_f
+    );
     assert_eq!(m.separations.count, 0);
 }
 
