@@ -8,11 +8,7 @@ use pancat_sim::{simulate, Pantograph, RunOptions, RunStatus, System, SystemSpec
 use serde_json::json;
 
 fn system() -> serde_json::Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems/three-mass.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    pancat_sim::reference::system_json("three-mass").unwrap()
 }
 
 #[test]

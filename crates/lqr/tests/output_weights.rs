@@ -15,11 +15,7 @@ const KS: f64 = 82300.0;
 const KA: f64 = 5450.0;
 
 fn baseline() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems/baseline.json"
-    );
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let v = pancat_sim::reference::system_json("baseline").unwrap();
     v["pantographs"][0].clone()
 }
 

@@ -14,10 +14,7 @@ use pancat_sim::{simulate, RunOptions, System, SystemSpec};
 use serde_json::{json, Value};
 
 fn systems() -> &'static Path {
-    Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems"
-    ))
+    Path::new(pancat_sim::reference::SYSTEMS_DIR)
 }
 
 fn two() -> Value {

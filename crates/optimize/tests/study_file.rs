@@ -7,10 +7,7 @@ use pancat_optimize::{OptimizeError, Study};
 use serde_json::{json, Value};
 
 fn systems() -> &'static Path {
-    Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems"
-    ))
+    Path::new(pancat_sim::reference::SYSTEMS_DIR)
 }
 
 fn base() -> Value {

@@ -16,12 +16,7 @@ use pancat_sim::{simulate, Pantograph, PantographSpec, RunOptions, System, Syste
 use serde_json::{json, Value};
 
 fn lqr_system() -> Value {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/systems/lqr-full-state.json"
-    ))
-    .unwrap();
-    serde_json::from_str(&text).unwrap()
+    pancat_sim::reference::system_json("lqr-full-state").unwrap()
 }
 
 fn pantograph(feedback: Value, series: bool) -> Pantograph {

@@ -9,11 +9,7 @@ use pancat_sim::{SimError, System, SystemSpec};
 use serde_json::{json, Value};
 
 fn build(sets: &[(&str, Value)]) -> Result<System, SimError> {
-    let path = format!(
-        "{}/../../studies/systems/baseline.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let mut v = pancat_sim::reference::system_json("baseline").unwrap();
     for (p, value) in sets {
         set_path(&mut v, p, value.clone()).unwrap();
     }
@@ -216,11 +212,7 @@ fn memory_estimate_refuses_huge_series() {
         "M = 5000 sine terms with up to 5000 modes tabulated needs about 16.4 GiB for the mode computation, more than the 4 GiB allowed (about M = 2468 fits",
     );
     // A 20-span 1.2 km section at M = 1500 (refused before: M ≤ 500) is accepted.
-    let path = format!(
-        "{}/../../studies/systems/long-section-1200m.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let spec = SystemSpec::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let spec = pancat_sim::reference::system("long-section-1200m").unwrap();
     assert_eq!(spec.catenary.sine_terms, 1500);
     let cat = pancat_sim::Catenary::from_spec(&spec.catenary, "catenary").unwrap();
     assert_eq!(cat.towers.len(), 19);
@@ -232,11 +224,7 @@ fn memory_estimate_refuses_huge_series() {
 #[test]
 #[ignore]
 fn long_section_at_m_1500_runs() {
-    let path = format!(
-        "{}/../../studies/systems/long-section-1200m.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let spec = SystemSpec::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let spec = pancat_sim::reference::system("long-section-1200m").unwrap();
     let sys = System::from_spec(&spec).unwrap();
     let r = pancat_sim::simulate(&sys, &Default::default()).unwrap();
     assert_eq!(r.status, pancat_sim::RunStatus::Completed);

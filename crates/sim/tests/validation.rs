@@ -11,11 +11,7 @@ use pancat_sim::{simulate, RunOptions, RunStatus, SimError, System, SystemSpec};
 use serde_json::{json, Value};
 
 fn baseline() -> Value {
-    let path = format!(
-        "{}/../../studies/systems/baseline.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    pancat_sim::reference::system_json("baseline").unwrap()
 }
 
 /// The baseline with `sets` applied, as JSON text.

@@ -42,10 +42,19 @@ pub const SYSTEMS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../studie
 /// `studies/systems/baseline.json`), parsed; an error naming the file when
 /// it cannot be read or parsed.
 pub fn system(name: &str) -> Result<SystemSpec, SimError> {
+    SystemSpec::from_json(&system_text(name)?)
+}
+
+/// The shipped system description `name` as JSON (to change before it is
+/// read: [`crate::spec::set_path`]).
+pub fn system_json(name: &str) -> Result<serde_json::Value, SimError> {
+    Ok(serde_json::from_str(&system_text(name)?)?)
+}
+
+/// The text of `studies/systems/{name}.json`.
+fn system_text(name: &str) -> Result<String, SimError> {
     let path = format!("{SYSTEMS_DIR}/{name}.json");
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| invalid("system", format!("{path}: {e}")))?;
-    SystemSpec::from_json(&text)
+    std::fs::read_to_string(&path).map_err(|e| invalid("system", format!("{path}: {e}")))
 }
 
 /// The names of the shipped system descriptions ([`system`]), sorted.
