@@ -4,20 +4,15 @@
 //! with an unsharded `pancat run --all`; `submit.sh` checked against a stand-in
 //! `sbatch`; the Kubernetes manifests checked to pass the index and count.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 mod common;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use common::root;
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pancat-deploy-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("deploy", name)
 }
 
 fn check(out: std::process::Output, what: &str) -> String {

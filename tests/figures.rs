@@ -4,30 +4,12 @@
 //! contact-force history marks the pantograph's passages under supports.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_pancat");
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-/// Runs `pancat ARGS` in the repository root; (exit code, stdout, stderr).
-fn pancat(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(ROOT)
-        .output()
-        .expect("pancat runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::pancat_status as pancat;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pancat-figures-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("figures", name)
 }
 
 /// The texts of an SVG's `<text>` elements.

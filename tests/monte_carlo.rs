@@ -3,43 +3,16 @@
 //! sample reproducible by its number alone; bad tolerances refused naming
 //! the field; the drawn values of study 40 distributed as stated.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+mod common;
+use common::{pancat_ok as pancat, root, run};
 
 use pancat_studies::points::resolve;
 use pancat_studies::sampling::Deviation;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pancat-mc-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pancat"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("JOB_COMPLETION_INDEX")
-        .output()
-        .expect("pancat runs")
-}
-
-fn pancat(args: &[&str]) -> String {
-    let out = run(args);
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "pancat {args:?} failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    text
+    common::scratch("mc", name)
 }
 
 /// A small sampled study: the ideal pantograph at 225 km/h (where its
@@ -81,40 +54,8 @@ fn studies_dir(dir: &Path, name: &str, text: &str) -> PathBuf {
     d
 }
 
-/// Every file under `dir` but the caches of finished points (their lines
-/// are in finishing order).
-fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    fn walk(base: &Path, dir: &Path, out: &mut BTreeMap<String, Vec<u8>>) {
-        for e in std::fs::read_dir(dir).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(base, &p, out);
-            } else if p.file_name().unwrap() != ".points.jsonl" {
-                let rel = p.strip_prefix(base).unwrap().display().to_string();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    let mut out = BTreeMap::new();
-    walk(dir, dir, &mut out);
-    out
-}
-
 fn assert_same_trees(a: &Path, b: &Path) {
-    let (ta, tb) = (tree(a), tree(b));
-    assert_eq!(
-        ta.keys().collect::<Vec<_>>(),
-        tb.keys().collect::<Vec<_>>(),
-        "{} and {} hold different files",
-        a.display(),
-        b.display()
-    );
-    let differ: Vec<&String> = ta
-        .iter()
-        .filter(|(k, v)| tb[*k] != **v)
-        .map(|(k, _)| k)
-        .collect();
-    assert!(differ.is_empty(), "files differ: {differ:?}");
+    let ta = common::same_files(a, b);
     for f in [
         "README.md",
         "mc/table.md",

@@ -2,32 +2,16 @@
 //! and the `wrote FILE` lines on stderr (silenced by `-q`).
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use serde_json::Value;
 
-const BIN: &str = env!("CARGO_BIN_EXE_pancat");
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Runs `pancat ARGS` in the repository root; (exit code, stdout, stderr).
-fn pancat(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(ROOT)
-        .output()
-        .expect("pancat runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::pancat_status as pancat;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pancat-overrides-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("overrides", name)
 }
 
 /// A `--set` gives what the same value written into the file gives.

@@ -4,41 +4,12 @@
 //! duplicated and a changed shard, saying what is wrong.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 mod common;
-use common::same_trees;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{pancat_ok as pancat, root, run, same_trees};
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pancat-shards-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pancat"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("JOB_COMPLETION_INDEX")
-        .output()
-        .expect("pancat runs")
-}
-
-fn pancat(args: &[&str]) -> String {
-    let out = run(args);
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "pancat {args:?} failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    text
+    common::scratch("shards", name)
 }
 
 fn refused(args: &[&str]) -> String {
