@@ -339,7 +339,7 @@ fn modes(a: ModesArgs) -> Result<()> {
         let header: Vec<&str> = header.iter().map(String::as_str).collect();
         let points = a.points;
         let rows = (0..=points).map(|j| {
-            let x = j as f64 * cat.length / points as f64;
+            let x = j as f64 * cat.length() / points as f64;
             let mut z = vec![0.0; n];
             let mut row = Vec::with_capacity(1 + 2 * n);
             row.push(format!("{x:.6}"));
@@ -357,7 +357,7 @@ fn modes(a: ModesArgs) -> Result<()> {
     if a.json {
         let out = serde_json::json!({
             "wave_speed": cat.wave_speed(),
-            "sine_terms": cat.sine_terms,
+            "sine_terms": cat.sine_terms(),
             "modes": info,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -366,8 +366,8 @@ fn modes(a: ModesArgs) -> Result<()> {
     println!(
         "{} kept modes of {} (M = {}); wave speed sqrt(ΣT/Σρ) = {:.2} m/s ({:.1} km/h)",
         info.len(),
-        2 * cat.sine_terms,
-        cat.sine_terms,
+        2 * cat.sine_terms(),
+        cat.sine_terms(),
         cat.wave_speed(),
         3.6 * cat.wave_speed()
     );
@@ -399,7 +399,7 @@ fn stiffness(a: StiffnessArgs) -> Result<()> {
         println!("{:>10}{:>18}", "x (m)", "stiffness (N/m)");
     }
     for i in 0..n {
-        let x = (i as f64 + 0.5) / n as f64 * cat.length;
+        let x = (i as f64 + 0.5) / n as f64 * cat.length();
         let k = modes.static_stiffness(x);
         if a.csv {
             println!("{x},{k}");

@@ -179,13 +179,13 @@ impl Modes {
     /// Catenary length, m.
     #[getter]
     fn length(&self) -> f64 {
-        self.inner.catenary().length
+        self.inner.catenary().length()
     }
 
     /// Sine terms M per wire.
     #[getter]
     fn sine_terms(&self) -> usize {
-        self.inner.catenary().sine_terms
+        self.inner.catenary().sine_terms()
     }
 
     /// Wave speed sqrt(ΣT/Σρ), m/s.
@@ -198,7 +198,7 @@ impl Modes {
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let text = to_json(&serde_json::json!({
             "wave_speed": self.inner.catenary().wave_speed(),
-            "sine_terms": self.inner.catenary().sine_terms,
+            "sine_terms": self.inner.catenary().sine_terms(),
             "modes": self.inner.report(),
         }))?;
         py.import("json")?.call_method1("loads", (text,))
@@ -209,7 +209,7 @@ impl Modes {
     /// modal coordinate.
     fn shapes<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<'py, f64>) -> PyResult<Shapes<'py>> {
         let x = x.as_array().to_vec();
-        let length = self.inner.catenary().length;
+        let length = self.inner.catenary().length();
         if let Some((i, v)) = x
             .iter()
             .enumerate()
@@ -256,8 +256,8 @@ impl Modes {
         format!(
             "<pancat.Modes: {} kept modes of a {} m catenary, M = {}>",
             self.inner.n_modes(),
-            self.inner.catenary().length,
-            self.inner.catenary().sine_terms
+            self.inner.catenary().length(),
+            self.inner.catenary().sine_terms()
         )
     }
 }

@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     for (name, file, m) in cases {
         let cat = catenary(file, m);
-        let m = cat.sine_terms;
+        let m = cat.sine_terms();
         if sizes.as_ref().is_some_and(|s| !s.contains(&m)) {
             continue;
         }

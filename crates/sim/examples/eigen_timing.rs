@@ -100,7 +100,7 @@ fn main() {
             spec.catenary.sine_terms = m;
         }
         let cat = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
-        let m = cat.sine_terms;
+        let m = cat.sine_terms();
         if only.as_ref().is_some_and(|o| !o.contains(&m)) {
             continue;
         }

@@ -215,8 +215,8 @@ fn memory_estimate_refuses_huge_series() {
     let spec = pancat_sim::reference::system("long-section-1200m").unwrap();
     assert_eq!(spec.catenary.sine_terms, 1500);
     let cat = pancat_sim::Catenary::from_spec(&spec.catenary, "catenary").unwrap();
-    assert_eq!(cat.towers.len(), 19);
-    assert_eq!(cat.droppers.len(), 180);
+    assert_eq!(cat.towers().len(), 19);
+    assert_eq!(cat.droppers().len(), 180);
 }
 
 /// The whole 1.2 km section at M = 1500: about 45 s for the modes and 1.2

@@ -142,7 +142,12 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
 /// A catenary with every element: droppers with mass and clamps, towers,
 /// steady arms with mass, point masses on both wires, 4 unequal spans.
 fn everything(m: usize) -> Catenary {
-    catenary(serde_json::json!({
+    catenary(everything_json(m))
+}
+
+/// [`everything`] as JSON.
+fn everything_json(m: usize) -> serde_json::Value {
+    serde_json::json!({
         "length": 210.0,
         "messenger": {"tension": 16000.0, "density": 1.08, "bending_stiffness": 131.7},
         "contact_wire": {"tension": 22000.0, "density": 1.35, "bending_stiffness": 195.0},
@@ -156,7 +161,7 @@ fn everything(m: usize) -> Catenary {
         "modes": "all",
         "damping_ratio": 0.0,
         "sag": 0.05
-    }))
+    })
 }
 
 #[test]
@@ -164,8 +169,8 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     let m = 60;
     let cat = everything(m);
     // 20 droppers with 0.2 kg + clamp on each wire, 3 steady arms, 2 masses.
-    assert_eq!(cat.point_masses.len(), 42);
-    assert_eq!(cat.steady_arms.len(), 3);
+    assert_eq!(cat.point_masses().len(), 42);
+    assert_eq!(cat.steady_arms().len(), 3);
     let modes = Modes::compute(&cat).unwrap();
     let (k, mass) = energy_matrices(&cat);
     let MassMatrix::Full(mass) = mass else {
@@ -202,7 +207,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
         }
     }
     let s = |x: f64| (1..=m).map(move |t| (t as f64 * PI * x / 210.0).sin());
-    for p in &cat.point_masses {
+    for p in cat.point_masses() {
         let off = if p.wire == pancat_sim::spec::WireName::Messenger {
             0
         } else {
@@ -212,7 +217,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
             f[off + t] -= gload * p.mass * v;
         }
     }
-    for a in &cat.steady_arms {
+    for a in cat.steady_arms() {
         for (t, v) in s(a.position).enumerate() {
             f[m + t] -= gload * a.mass * v;
         }
@@ -234,11 +239,21 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
 #[test]
 fn masses_lower_the_frequencies_and_leave_stiffness_alone() {
     let with = Modes::compute(&everything(40)).unwrap();
-    let mut bare = everything(40);
-    bare.point_masses.clear();
-    for a in &mut bare.steady_arms {
-        a.mass = 0.0;
-    }
+    // The same catenary without any point mass (explicit, dropper or
+    // clamp) and with massless steady arms.
+    let mut v = everything_json(40);
+    let layout = v["layout"].as_object_mut().unwrap();
+    layout.remove("dropper_mass");
+    layout.remove("clamp_masses");
+    v["layout"]["steady_arm"]["mass"] = serde_json::json!(0.0);
+    v.as_object_mut().unwrap().remove("point_masses");
+    let bare = catenary(v);
+    assert!(bare.point_masses().is_empty());
+    assert!(bare.steady_arms().iter().all(|a| a.mass == 0.0));
+    assert_eq!(
+        bare.steady_arms().len(),
+        with.catenary().steady_arms().len()
+    );
     let without = Modes::compute(&bare).unwrap();
     for (a, b) in with.all_omega().iter().zip(without.all_omega()).take(20) {
         assert!(a < b, "{a} vs {b}");

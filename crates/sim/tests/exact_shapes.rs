@@ -18,8 +18,8 @@ mod common;
 
 /// φ_i(x) = Σ_m B_mi sin(mπx/L) for every kept mode, term by term.
 fn exact_shapes(sys: &System, x: f64) -> Vec<f64> {
-    let m_terms = sys.modes().catenary().sine_terms;
-    let l = sys.modes().catenary().length;
+    let m_terms = sys.modes().catenary().sine_terms();
+    let l = sys.modes().catenary().length();
     let s: Vec<f64> = (1..=m_terms)
         .map(|m| (m as f64 * std::f64::consts::PI * x / l).sin())
         .collect();
@@ -55,7 +55,7 @@ fn reference_delta_f(sys: &System) -> f64 {
     let (entry, exit) = pancat_sim::system::time_under_catenary(
         x0,
         sys.speed(),
-        sys.modes().catenary().length,
+        sys.modes().catenary().length(),
         sys.duration(),
     );
     let mut monitor = ContactMonitor::new("reference", entry + sys.window().0, exit, false);

@@ -45,7 +45,7 @@ fn contact_basis_matches_the_sine_series() {
     let mut spec = common::system("baseline");
     spec.catenary.sine_terms = 400;
     let sys = System::from_spec(&spec).unwrap();
-    let (m, l) = (400, sys.modes().catenary().length);
+    let (m, l) = (400, sys.modes().catenary().length());
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;
     for j in 0..97 {

@@ -18,8 +18,8 @@ fn the_static_contact_wire_meets_the_target_at_every_dropper() {
     let spec = modern(200);
     let cat = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
     let modes = Modes::compute(&cat).unwrap();
-    assert_eq!(cat.droppers.len(), 90);
-    for d in &cat.droppers {
+    assert_eq!(cat.droppers().len(), 90);
+    for d in cat.droppers() {
         let want = target(&cat, 0.055, d.position);
         // The series itself meets the target at the droppers (a linear solve).
         let exact = modes.static_displacement(d.position, true);

@@ -33,7 +33,7 @@ fn tensions(spec: &SystemSpec) -> (Vec<Vec<f64>>, Vec<f64>) {
     let t0 = sys.modes().dropper_tension().unwrap();
     let cat = sys.modes().catenary();
     let psi: Vec<Vec<f64>> = cat
-        .droppers
+        .droppers()
         .iter()
         .map(|d| sys.modes().dropper_shapes(d.position))
         .collect();
@@ -48,10 +48,10 @@ fn tensions(spec: &SystemSpec) -> (Vec<Vec<f64>>, Vec<f64>) {
         rk4.complete(&sys, t, sys.time_step(), &mut y, &mut stops);
         let z = &y[..sys.n_modes()];
         out.push(
-            (0..cat.droppers.len())
+            (0..cat.droppers().len())
                 .map(|d| {
                     let w: f64 = psi[d].iter().zip(z).map(|(a, b)| a * b).sum();
-                    t0[d] + cat.droppers[d].stiffness * w
+                    t0[d] + cat.droppers()[d].stiffness * w
                 })
                 .collect(),
         );

@@ -191,7 +191,7 @@ pub fn evaluate(
                 "k_midspan".into(),
                 m.static_stiffness(0.5 * (s.from + s.to)),
             );
-            if let Some(t) = m.catenary().towers.first() {
+            if let Some(t) = m.catenary().towers().first() {
                 out.insert("k_tower".into(), m.static_stiffness(t.position));
             }
             out.insert("wave_speed".into(), m.catenary().wave_speed());
@@ -275,7 +275,7 @@ pub fn evaluate(
 /// The distance from the last support (fixed end or tower) before `x`, m.
 pub fn span_position(cat: &Catenary, x: f64) -> f64 {
     let last = cat
-        .towers
+        .towers()
         .iter()
         .map(|t| t.position)
         .filter(|&p| p <= x)

@@ -34,40 +34,44 @@ pub struct PointSpring {
 }
 
 /// A validated simple catenary.
+///
+/// Its fields are private (read them through the accessors): a catenary
+/// is made only by [`Catenary::from_spec`], so every one has passed its
+/// checks, and it is not deserialisable (read a [`CatenarySpec`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Catenary {
     /// Total length, m.
-    pub length: f64,
+    pub(crate) length: f64,
     /// Messenger (upper wire, A).
-    pub messenger: Wire,
+    pub(crate) messenger: Wire,
     /// Contact wire (lower wire, B).
-    pub contact_wire: Wire,
+    pub(crate) contact_wire: Wire,
     /// Droppers, sorted by position.
-    pub droppers: Vec<PointSpring>,
+    pub(crate) droppers: Vec<PointSpring>,
     /// Towers (messenger supports), sorted by position.
-    pub towers: Vec<PointSpring>,
+    pub(crate) towers: Vec<PointSpring>,
     /// Steady arms (contact-wire supports), sorted by position.
-    pub steady_arms: Vec<SteadyArm>,
+    pub(crate) steady_arms: Vec<SteadyArm>,
     /// Point masses on either wire (the layout's dropper and clamp masses
     /// included), the explicit ones first, then the layout's in order.
-    pub point_masses: Vec<PointMass>,
+    pub(crate) point_masses: Vec<PointMass>,
     /// Sine terms per wire, M.
-    pub sine_terms: usize,
+    pub(crate) sine_terms: usize,
     /// Modes kept.
-    pub modes: ModeSelection,
+    pub(crate) modes: ModeSelection,
     /// Modal damping ratio (0 with Rayleigh damping).
-    pub damping_ratio: f64,
+    pub(crate) damping_ratio: f64,
     /// Rayleigh damping, instead of the modal ratio.
-    pub rayleigh: Option<Rayleigh>,
+    pub(crate) rayleigh: Option<Rayleigh>,
     /// Static contact-wire sag, m, at `sag_reference`.
-    pub sag: f64,
+    pub(crate) sag: f64,
     /// Where the sag is measured.
-    pub sag_reference: SagReference,
+    pub(crate) sag_reference: SagReference,
     /// The pre-sag, instead of the sag.
-    pub pre_sag: Option<super::presag::PreSag>,
+    pub(crate) pre_sag: Option<super::presag::PreSag>,
     /// With slack droppers: the distance from a pantograph within which
     /// droppers may slacken, m (see [`crate::spec::SlackDroppersSpec`]).
-    pub slack_within: Option<f64>,
+    pub(crate) slack_within: Option<f64>,
 }
 
 /// Most memory the mode computation may take, bytes (4 GiB), as estimated
@@ -431,6 +435,83 @@ impl Catenary {
             pre_sag,
             slack_within,
         })
+    }
+
+    /// Total length, m.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// Messenger (upper wire, A).
+    pub fn messenger(&self) -> Wire {
+        self.messenger
+    }
+
+    /// Contact wire (lower wire, B).
+    pub fn contact_wire(&self) -> Wire {
+        self.contact_wire
+    }
+
+    /// Droppers, sorted by position.
+    pub fn droppers(&self) -> &[PointSpring] {
+        &self.droppers
+    }
+
+    /// Towers (messenger supports), sorted by position.
+    pub fn towers(&self) -> &[PointSpring] {
+        &self.towers
+    }
+
+    /// Steady arms (contact-wire supports), sorted by position.
+    pub fn steady_arms(&self) -> &[SteadyArm] {
+        &self.steady_arms
+    }
+
+    /// Point masses on either wire (the layout's dropper and clamp masses
+    /// included), the explicit ones first, then the layout's in order.
+    pub fn point_masses(&self) -> &[PointMass] {
+        &self.point_masses
+    }
+
+    /// Sine terms per wire, M.
+    pub fn sine_terms(&self) -> usize {
+        self.sine_terms
+    }
+
+    /// Modes kept.
+    pub fn modes(&self) -> ModeSelection {
+        self.modes
+    }
+
+    /// Modal damping ratio (0 with Rayleigh damping).
+    pub fn damping_ratio(&self) -> f64 {
+        self.damping_ratio
+    }
+
+    /// Rayleigh damping, instead of the modal ratio.
+    pub fn rayleigh(&self) -> Option<Rayleigh> {
+        self.rayleigh
+    }
+
+    /// Static contact-wire sag, m, at `sag_reference`.
+    pub fn sag(&self) -> f64 {
+        self.sag
+    }
+
+    /// Where the sag is measured.
+    pub fn sag_reference(&self) -> SagReference {
+        self.sag_reference
+    }
+
+    /// The pre-sag, instead of the sag.
+    pub fn pre_sag(&self) -> Option<super::presag::PreSag> {
+        self.pre_sag
+    }
+
+    /// With slack droppers: the distance from a pantograph within which
+    /// droppers may slacken, m (see [`crate::spec::SlackDroppersSpec`]).
+    pub fn slack_within(&self) -> Option<f64> {
+        self.slack_within
     }
 
     /// Wave speed sqrt(ΣT / Σρ), m/s (Section 1.2.2, with the square root of docs/thesis.md).

@@ -151,11 +151,11 @@ fn passages_of(cat: &Catenary, x0: f64, speed: f64) -> Passages {
         t.dedup();
         t
     };
-    let towers = cat.towers.iter().map(|t| t.position);
-    let arms = cat.steady_arms.iter().map(|a| a.position);
+    let towers = cat.towers().iter().map(|t| t.position);
+    let arms = cat.steady_arms().iter().map(|a| a.position);
     Passages {
         supports: times(&mut towers.chain(arms)),
-        droppers: times(&mut cat.droppers.iter().map(|d| d.position)),
+        droppers: times(&mut cat.droppers().iter().map(|d| d.position)),
     }
 }
 
@@ -229,7 +229,7 @@ pub(super) fn snapshots(
         .map_err(|e| StudyError::Figure(e.to_string()))?
         .modes()
         .catenary()
-        .towers
+        .towers()
         .iter()
         .map(|t| t.position)
         .collect();
