@@ -9,7 +9,7 @@ mod common;
 use nalgebra::DVector;
 use pancat_sim::catenary::element::MassMatrix;
 use pancat_sim::catenary::modes::energy_matrices;
-use pancat_sim::reference::taut;
+use pancat_sim::reference::{oscillators, taut};
 use pancat_sim::{Catenary, CatenarySpec, Modes, System};
 use std::f64::consts::PI;
 
@@ -124,10 +124,7 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
             );
         }
         let t = sys.steps() as f64 * sys.time_step();
-        let wd = w * (1.0 - zeta * zeta).sqrt();
-        let exact = z0
-            * (-zeta * w * t).exp()
-            * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin());
+        let exact = oscillators::free_decay(z0, w, zeta, t);
         assert!(
             (y[mode] - exact).abs() < 1e-6 * z0,
             "mode {}: {} vs {exact} (ζ = {zeta})",

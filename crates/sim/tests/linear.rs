@@ -8,6 +8,7 @@ use nalgebra::{Complex, DMatrix};
 use pancat_sim::linear::{
     average_catenary_stiffness, transfer_matrix, Frequencies, LinearModel, DEFAULT_STIFFNESS_POINTS,
 };
+use pancat_sim::reference::oscillators;
 use pancat_sim::spec::{CatenarySpec, PantographSpec};
 use pancat_sim::{Catenary, Modes, Pantograph, SimError};
 
@@ -331,7 +332,7 @@ fn one_mass_transfer_matches_closed_form() {
     for f in [0.1, 1.0, 2.0, 13.07, 50.0, 400.0] {
         let w = 2.0 * std::f64::consts::PI * f;
         let g = transfer_matrix(&a, &b, &cm, &d, w).unwrap()[(0, 0)];
-        let exact = Complex::new(k, 0.0) / Complex::new(k - m * w * w, c * w);
+        let exact = oscillators::base_excited(m, k, c, w);
         assert!(rel(g, exact) < 1e-12, "f = {f}: {g} vs {exact}");
     }
     let poles = pancat_sim::linear::eigenvalues(&a).unwrap();

@@ -6,9 +6,9 @@
 mod common;
 
 use approx::assert_relative_eq;
-use nalgebra::{Complex, DMatrix, DVector};
 use pancat_sim::linear::LinearModel;
 use pancat_sim::pantograph::Stop;
+use pancat_sim::reference::oscillators;
 use pancat_sim::spec::set_path;
 use pancat_sim::{simulate, Pantograph, PantographSpec, RunOptions, SimError, System, SystemSpec};
 use serde_json::{json, Value};
@@ -128,7 +128,8 @@ fn three_mass() -> Pantograph {
 
 /// Acceptance: the response of a three-mass chain is the closed form
 /// X = (−ω²M + jωC + K + k_eff e₁e₁ᵀ)⁻¹ k_eff e₁ per unit catenary height,
-/// F = k_eff (X₁ − 1), with M, C, K written out here by hand, to 1e-9
+/// F = k_eff (X₁ − 1), with M, C, K written out by hand
+/// (`pancat_sim::reference::oscillators::chain_response`), to 1e-9
 /// relative, with and without a catenary spring in series with the shoe.
 #[test]
 fn three_mass_frequency_response_is_the_closed_form() {
@@ -138,45 +139,14 @@ fn three_mass_frequency_response_is_the_closed_form() {
         [7000.0, 15500.0, 160.0],
         [10.0, 20.0, 100.0],
     );
-    let tridiagonal = |v: [f64; 3]| {
-        DMatrix::from_row_slice(
-            3,
-            3,
-            &[
-                v[0],
-                -v[0],
-                0.0,
-                -v[0],
-                v[0] + v[1],
-                -v[1],
-                0.0,
-                -v[1],
-                v[1] + v[2],
-            ],
-        )
-    };
-    let (kk, cc) = (tridiagonal(k), tridiagonal(c));
     for catenary_spring in [None, Some(5450.0)] {
         let model = LinearModel::from_pantograph(&p, catenary_spring, false).unwrap();
-        let k_eff = catenary_spring.map_or(50000.0, |kc| 50000.0 * kc / (50000.0 + kc));
+        let k_eff = catenary_spring.map_or(50000.0, |kc| oscillators::series(50000.0, kc));
         assert_relative_eq!(model.effective_stiffness(), k_eff, max_relative = 1e-15);
         assert_eq!(model.n_states(), 6);
         for f in [0.3, 1.0, 2.0, 3.7, 8.0, 25.0] {
             let w = 2.0 * std::f64::consts::PI * f;
-            let dyn_stiffness = DMatrix::<Complex<f64>>::from_fn(3, 3, |i, j| {
-                let mut z = Complex::new(kk[(i, j)], w * cc[(i, j)]);
-                if i == j {
-                    z -= w * w * m[i];
-                }
-                if i == 0 && j == 0 {
-                    z += k_eff;
-                }
-                z
-            });
-            let mut rhs = DVector::<Complex<f64>>::zeros(3);
-            rhs[0] = Complex::new(k_eff, 0.0);
-            let x = dyn_stiffness.lu().solve(&rhs).unwrap();
-            let force = (x[0] - 1.0) * k_eff;
+            let (x, force) = oscillators::chain_response(&m, &k, &c, k_eff, w).unwrap();
             let g = model.transfer_at(f).unwrap();
             assert_eq!(g.nrows(), 4);
             for i in 0..3 {

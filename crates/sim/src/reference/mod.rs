@@ -9,6 +9,8 @@
 //!   load T L / (a (L − a)), and a point mass's frequency equation.
 //! * [`energy`]: a standing pantograph on an undamped catenary, whose
 //!   total energy the run must keep.
+//! * [`oscillators`]: closed forms of damped oscillators (a mode's free
+//!   decay, a base-excited mass, a chain of masses on the shoe spring).
 //! * [`thesis`]: the thesis's published numbers (Table 3.3, the
 //!   loss-of-contact speed, the aluminium catenary) with the tolerances we
 //!   meet them to.
@@ -27,6 +29,7 @@
 //! the repository has no `studies/systems/`, and [`system`] says so.
 
 pub mod energy;
+pub mod oscillators;
 pub mod taut;
 pub mod thesis;
 pub mod variants;

@@ -84,3 +84,26 @@ pub fn point_mass_frequency(t: f64, rho: f64, l: f64, a: f64, m: f64) -> Option<
     }
     Some(0.5 * (lo + hi))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The answers' own checks: the frequencies sorted, the lowest the
+    /// messenger's; a vanishing point mass leaves the bare wire's
+    /// frequency, a heavier one lowers it.
+    #[test]
+    fn the_answers_are_consistent() {
+        let f = frequencies(5);
+        assert_eq!(f.len(), 10);
+        assert!(f.windows(2).all(|w| w[0] <= w[1]));
+        let (t, rho) = CONTACT_WIRE;
+        let bare = PI / LENGTH * (t / rho).sqrt();
+        let light = point_mass_frequency(t, rho, LENGTH, 37.0, 1e-9).unwrap();
+        assert!((light / bare - 1.0).abs() < 1e-9, "{light} vs {bare}");
+        let heavy = point_mass_frequency(t, rho, LENGTH, 37.0, 10.0).unwrap();
+        assert!(heavy < bare);
+        assert_eq!(point_load_stiffness(t, LENGTH, 50.0), 4.0 * t / LENGTH);
+        assert!(taut_wires(3).sine_terms == 3);
+    }
+}
