@@ -19,12 +19,16 @@
 //!   histories and wire shapes ([`trace`]);
 //! * filtered contact-force statistics (EN 50317 / EN 50318), their limits
 //!   and verdicts ([`statistics`]);
-//! * the pantograph as a linear system and its frequency response ([`linear`]).
+//! * the pantograph as a linear system and its frequency response ([`linear`]);
+//! * reference problems with their known answers, shared by the tests,
+//!   benchmarks and examples ([`mod@reference`]).
 //!
 //! Data flows one way: JSON → [`spec`] → validated model
 //! ([`Catenary`], [`Pantograph`]) → [`System`] (modes computed once and
 //! shareable) → [`integrator`] → [`metrics`]/[`trace`] → [`RunReport`].
-//! SI units throughout.
+//! SI units throughout. The validated types keep their fields private: a
+//! system's model and its [`RunSettings`] change only through checked
+//! methods ([`System::set_run_settings`], [`System::set_pantographs`]).
 
 //!
 //! ## Using it from Rust

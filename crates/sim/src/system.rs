@@ -45,6 +45,28 @@ mod stability;
 use checks::{check, check_step, too_many_pantographs, Checked};
 
 /// A validated, ready-to-run system (see the module docs).
+///
+/// Its settings change only through the checked methods:
+///
+/// ```
+/// # fn main() -> Result<(), pancat_sim::SimError> {
+/// let spec = pancat_sim::reference::system("baseline")?;
+/// let mut sys = pancat_sim::System::from_spec(&spec)?;
+/// sys.set_speed_kmh(150.0)?;
+/// let too_long = sys.run_settings().clone().with_time_step(1.0);
+/// assert!(sys.set_run_settings(too_long).is_err()); // past the RK4 limit
+/// assert_eq!(sys.time_step(), spec.time_step);
+/// # Ok(())
+/// # }
+/// ```
+///
+/// and not by writing its fields:
+///
+/// ```compile_fail
+/// # let spec = pancat_sim::reference::system("baseline").unwrap();
+/// let mut sys = pancat_sim::System::from_spec(&spec).unwrap();
+/// sys.time_step = 1.0; // private
+/// ```
 #[derive(Debug, Clone)]
 pub struct System {
     /// Display name.

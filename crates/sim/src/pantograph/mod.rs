@@ -109,7 +109,11 @@ pub enum Form {
 ///
 /// Its fields are private: a pantograph is made only by
 /// [`Pantograph::from_spec`], so every one has passed its checks, and it is
-/// not deserialisable (read a [`PantographSpec`] instead).
+/// not deserialisable (read a [`PantographSpec`] instead):
+///
+/// ```compile_fail
+/// let p: pancat_sim::Pantograph = serde_json::from_str("{}").unwrap();
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Pantograph {
     /// Display name.
