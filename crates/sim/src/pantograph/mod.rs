@@ -53,6 +53,7 @@
 //! misprint, see `docs/thesis.md`.) A new kind of link element is added in
 //! [`element`] alone (its module docs say what it must provide).
 
+mod accessors;
 pub mod assembly;
 pub mod dynamics;
 pub mod element;
@@ -340,41 +341,6 @@ impl Pantograph {
             series_mass,
             upper_attachments: actuator != n - 1 || series_mass != n - 1,
         })
-    }
-
-    /// Display name.
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    /// The file form it was given in.
-    pub fn form(&self) -> Form {
-        self.form
-    }
-
-    /// Shoe stiffness K_s, N/m.
-    pub fn shoe_stiffness(&self) -> f64 {
-        self.shoe_stiffness
-    }
-
-    /// Uplift force F_0, N.
-    pub fn uplift_force(&self) -> f64 {
-        self.uplift_force
-    }
-
-    /// The stops, if any.
-    pub fn stops(&self) -> Option<Stops> {
-        self.stops
-    }
-
-    /// The series suspension, if any.
-    pub fn series(&self) -> Option<Series> {
-        self.series
-    }
-
-    /// Position at t = 0, m.
-    pub fn start_position(&self) -> f64 {
-        self.start_position
     }
 
     /// Number of masses n.
