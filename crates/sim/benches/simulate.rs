@@ -16,11 +16,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
 
 fn system(file: &str, m: usize) -> SystemSpec {
-    let path = format!(
-        "{}/../../studies/systems/{file}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut spec = SystemSpec::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let name = file.strip_suffix(".json").unwrap();
+    let mut spec = pancat_sim::reference::system(name).unwrap();
     spec.catenary.sine_terms = m;
     spec
 }
@@ -36,7 +33,7 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("path shapes 3 s M={m}"), |b| {
             b.iter(|| {
                 // A fresh copy of the modes has an empty path cache.
-                let fresh = System::with_modes(&spec, Arc::new((*sys.modes).clone())).unwrap();
+                let fresh = System::with_modes(&spec, Arc::new((**sys.modes()).clone())).unwrap();
                 pancat_sim::integrator::Rk4::new(std::hint::black_box(&fresh))
             })
         });

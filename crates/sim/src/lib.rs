@@ -19,12 +19,16 @@
 //!   histories and wire shapes ([`trace`]);
 //! * filtered contact-force statistics (EN 50317 / EN 50318), their limits
 //!   and verdicts ([`statistics`]);
-//! * the pantograph as a linear system and its frequency response ([`linear`]).
+//! * the pantograph as a linear system and its frequency response ([`linear`]);
+//! * reference problems with their known answers, shared by the tests,
+//!   benchmarks and examples ([`mod@reference`]).
 //!
 //! Data flows one way: JSON → [`spec`] → validated model
 //! ([`Catenary`], [`Pantograph`]) → [`System`] (modes computed once and
 //! shareable) → [`integrator`] → [`metrics`]/[`trace`] → [`RunReport`].
-//! SI units throughout.
+//! SI units throughout. The validated types keep their fields private: a
+//! system's model and its [`RunSettings`] change only through checked
+//! methods ([`System::set_run_settings`], [`System::set_pantographs`]).
 
 //!
 //! ## Using it from Rust
@@ -58,6 +62,7 @@ pub mod metrics;
 pub mod observe;
 pub mod pantograph;
 pub mod path;
+pub mod reference;
 pub mod revision;
 pub mod run;
 pub mod shapes;
@@ -75,4 +80,4 @@ pub use revision::MODEL_REVISION;
 pub use run::{convergence, simulate, RunOptions, RunReport, RunStatus};
 pub use spec::{CatenarySpec, PantographSpec, StatisticsSpec, SystemSpec};
 pub use statistics::{ContactStatistics, Limits, Statistic};
-pub use system::System;
+pub use system::{RunSettings, System};

@@ -9,6 +9,7 @@ mod common;
 use nalgebra::DVector;
 use pancat_sim::catenary::element::MassMatrix;
 use pancat_sim::catenary::modes::energy_matrices;
+use pancat_sim::reference::{oscillators, taut};
 use pancat_sim::{Catenary, CatenarySpec, Modes, System};
 use std::f64::consts::PI;
 
@@ -17,41 +18,20 @@ fn catenary(v: serde_json::Value) -> Catenary {
     Catenary::from_spec(&spec, "").unwrap()
 }
 
-/// The bare taut wires of `common::taut_wires` with extra keys.
+/// The bare taut wires of `pancat_sim::reference::taut` with extra keys.
 fn taut_with(m: usize, extra: serde_json::Value) -> Catenary {
-    let mut v = common::taut_wires(m);
+    let mut v = taut::taut_wires_json(m);
     for (k, x) in extra.as_object().unwrap() {
         v[k] = x.clone();
     }
     catenary(v)
 }
 
-/// The lowest root of m ω² = T k (cot ka + cot k(L − a)), k = ω/c: a point
-/// mass m at a on a taut string (tension T, density ρ, length L).
-fn point_mass_frequency(t: f64, rho: f64, l: f64, a: f64, m: f64) -> f64 {
-    let c = (t / rho).sqrt();
-    let g = |w: f64| {
-        let k = w / c;
-        t * k * (1.0 / (k * a).tan() + 1.0 / (k * (l - a)).tan()) - m * w * w
-    };
-    // g > 0 near 0; the first pole of the cotangents bounds the root.
-    let (mut lo, mut hi) = (1e-9, PI * c / a.max(l - a) * (1.0 - 1e-12));
-    assert!(g(lo) > 0.0 && g(hi) < 0.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 #[test]
 fn point_mass_on_a_taut_wire_matches_the_frequency_equation() {
     // Contact wire of `taut_wires`: 12 kN, 1 kg/m, 100 m; 10 kg at 37 m.
-    let exact = point_mass_frequency(12000.0, 1.0, 100.0, 37.0, 10.0);
+    let (t, rho) = taut::CONTACT_WIRE;
+    let exact = taut::point_mass_frequency(t, rho, taut::LENGTH, 37.0, 10.0).unwrap();
     let mut found = Vec::new();
     for m in [50, 100, 200] {
         let cat = taut_with(
@@ -61,7 +41,7 @@ fn point_mass_on_a_taut_wire_matches_the_frequency_equation() {
             ]}),
         );
         let modes = Modes::compute(&cat).unwrap();
-        found.push(modes.all_omega[0]);
+        found.push(modes.all_omega()[0]);
     }
     // Rayleigh–Ritz: from above, closer with every M.
     assert!(
@@ -89,8 +69,8 @@ fn point_mass_on_a_taut_wire_matches_the_frequency_equation() {
 #[test]
 fn steady_arm_adds_its_stiffness_at_the_support() {
     // A taut wire and a spring k at a in parallel: T L / (a (L − a)) + k.
-    let (l, t, a, k) = (100.0, 12000.0, 37.0, 5.0e4);
-    let exact = t * l / (a * (l - a)) + k;
+    let (l, t, a, k) = (taut::LENGTH, taut::CONTACT_WIRE.0, 37.0, 5.0e4);
+    let exact = taut::point_load_stiffness(t, l, a) + k;
     let mut errors = Vec::new();
     for m in [25, 100, 400] {
         let cat = taut_with(
@@ -124,9 +104,9 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
     spec.duration = 1.0;
     spec.window.start = 0.0;
     let sys = System::from_spec(&spec).unwrap();
-    let ratios = pancat_sim::catenary::damping::modal_damping_ratios(&sys.modes);
+    let ratios = pancat_sim::catenary::damping::modal_damping_ratios(sys.modes());
     for mode in [0usize, 7, 19] {
-        let w = sys.modes.omega[mode];
+        let w = sys.modes().omega()[mode];
         let zeta = 0.6 / (2.0 * w) + 2e-4 * w / 2.0;
         assert!((ratios[mode] - zeta).abs() <= 1e-15 * zeta);
         let z0 = 1e-3;
@@ -134,20 +114,17 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
         y[mode] = z0;
         let mut rk4 = pancat_sim::integrator::Rk4::new(&sys);
         let mut stops = vec![Default::default()];
-        for k in 0..sys.steps {
+        for k in 0..sys.steps() {
             rk4.step(
                 &sys,
-                k as f64 * sys.time_step,
-                sys.time_step,
+                k as f64 * sys.time_step(),
+                sys.time_step(),
                 &mut y,
                 &mut stops,
             );
         }
-        let t = sys.steps as f64 * sys.time_step;
-        let wd = w * (1.0 - zeta * zeta).sqrt();
-        let exact = z0
-            * (-zeta * w * t).exp()
-            * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin());
+        let t = sys.steps() as f64 * sys.time_step();
+        let exact = oscillators::free_decay(z0, w, zeta, t);
         assert!(
             (y[mode] - exact).abs() < 1e-6 * z0,
             "mode {}: {} vs {exact} (ζ = {zeta})",
@@ -162,7 +139,12 @@ fn rayleigh_damping_gives_each_mode_its_ratio() {
 /// A catenary with every element: droppers with mass and clamps, towers,
 /// steady arms with mass, point masses on both wires, 4 unequal spans.
 fn everything(m: usize) -> Catenary {
-    catenary(serde_json::json!({
+    catenary(everything_json(m))
+}
+
+/// [`everything`] as JSON.
+fn everything_json(m: usize) -> serde_json::Value {
+    serde_json::json!({
         "length": 210.0,
         "messenger": {"tension": 16000.0, "density": 1.08, "bending_stiffness": 131.7},
         "contact_wire": {"tension": 22000.0, "density": 1.35, "bending_stiffness": 195.0},
@@ -176,7 +158,7 @@ fn everything(m: usize) -> Catenary {
         "modes": "all",
         "damping_ratio": 0.0,
         "sag": 0.05
-    }))
+    })
 }
 
 #[test]
@@ -184,14 +166,14 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     let m = 60;
     let cat = everything(m);
     // 20 droppers with 0.2 kg + clamp on each wire, 3 steady arms, 2 masses.
-    assert_eq!(cat.point_masses.len(), 42);
-    assert_eq!(cat.steady_arms.len(), 3);
+    assert_eq!(cat.point_masses().len(), 42);
+    assert_eq!(cat.steady_arms().len(), 3);
     let modes = Modes::compute(&cat).unwrap();
     let (k, mass) = energy_matrices(&cat);
     let MassMatrix::Full(mass) = mass else {
         panic!("point masses make the mass matrix full")
     };
-    let g = &modes.amplitudes;
+    let g = modes.amplitudes();
     let gmg = g.transpose() * &mass * g;
     let gkg = g.transpose() * &k * g;
     for i in 0..2 * m {
@@ -202,15 +184,19 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
                 "ΓᵀMΓ[{i},{j}] = {}",
                 gmg[(i, j)]
             );
-            let w2 = if i == j { modes.omega[i].powi(2) } else { 0.0 };
+            let w2 = if i == j {
+                modes.omega()[i].powi(2)
+            } else {
+                0.0
+            };
             assert!(
-                (gkg[(i, j)] - w2).abs() < 1e-9 * modes.omega[2 * m - 1].powi(2),
+                (gkg[(i, j)] - w2).abs() < 1e-9 * modes.omega()[2 * m - 1].powi(2),
                 "ΓᵀKΓ[{i},{j}]"
             );
         }
     }
     // Static: K y = −g (∫ρ s dx + Σ m_p s(x_p)) solved directly, all modes kept.
-    let gload = modes.sag_load;
+    let gload = modes.sag_load();
     let mut f = DVector::<f64>::zeros(2 * m);
     for (w, rho) in [(0, 1.08), (1, 1.35)] {
         for t in (1..=m).step_by(2) {
@@ -218,7 +204,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
         }
     }
     let s = |x: f64| (1..=m).map(move |t| (t as f64 * PI * x / 210.0).sin());
-    for p in &cat.point_masses {
+    for p in cat.point_masses() {
         let off = if p.wire == pancat_sim::spec::WireName::Messenger {
             0
         } else {
@@ -228,7 +214,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
             f[off + t] -= gload * p.mass * v;
         }
     }
-    for a in &cat.steady_arms {
+    for a in cat.steady_arms() {
         for (t, v) in s(a.position).enumerate() {
             f[m + t] -= gload * a.mass * v;
         }
@@ -236,7 +222,7 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     let y = k.cholesky().unwrap().solve(&f);
     for x in [13.0, 52.5, 99.0, 140.0, 201.0] {
         let direct: f64 = s(x).enumerate().map(|(t, v)| y[m + t] * v).sum();
-        let modal = modes.contact_wire_displacement(&modes.sag_displacement, x);
+        let modal = modes.contact_wire_displacement(modes.sag_displacement(), x);
         assert!(
             (direct - modal).abs() < 1e-9 * 0.05,
             "x = {x}: {direct} vs {modal}"
@@ -244,19 +230,29 @@ fn generalised_modes_are_mass_normalised_and_the_sag_is_the_static_solution() {
     }
     // The sag is met where it is measured.
     let mid = cat.midspan();
-    assert!((modes.contact_wire_displacement(&modes.sag_displacement, mid) + 0.05).abs() < 1e-12);
+    assert!((modes.contact_wire_displacement(modes.sag_displacement(), mid) + 0.05).abs() < 1e-12);
 }
 
 #[test]
 fn masses_lower_the_frequencies_and_leave_stiffness_alone() {
     let with = Modes::compute(&everything(40)).unwrap();
-    let mut bare = everything(40);
-    bare.point_masses.clear();
-    for a in &mut bare.steady_arms {
-        a.mass = 0.0;
-    }
+    // The same catenary without any point mass (explicit, dropper or
+    // clamp) and with massless steady arms.
+    let mut v = everything_json(40);
+    let layout = v["layout"].as_object_mut().unwrap();
+    layout.remove("dropper_mass");
+    layout.remove("clamp_masses");
+    v["layout"]["steady_arm"]["mass"] = serde_json::json!(0.0);
+    v.as_object_mut().unwrap().remove("point_masses");
+    let bare = catenary(v);
+    assert!(bare.point_masses().is_empty());
+    assert!(bare.steady_arms().iter().all(|a| a.mass == 0.0));
+    assert_eq!(
+        bare.steady_arms().len(),
+        with.catenary().steady_arms().len()
+    );
     let without = Modes::compute(&bare).unwrap();
-    for (a, b) in with.all_omega.iter().zip(&without.all_omega).take(20) {
+    for (a, b) in with.all_omega().iter().zip(without.all_omega()).take(20) {
         assert!(a < b, "{a} vs {b}");
     }
     for x in [20.0, 77.0, 160.0] {

@@ -8,6 +8,7 @@ use nalgebra::{Complex, DMatrix};
 use pancat_sim::linear::{
     average_catenary_stiffness, transfer_matrix, Frequencies, LinearModel, DEFAULT_STIFFNESS_POINTS,
 };
+use pancat_sim::reference::oscillators;
 use pancat_sim::spec::{CatenarySpec, PantographSpec};
 use pancat_sim::{Catenary, Modes, Pantograph, SimError};
 
@@ -331,7 +332,7 @@ fn one_mass_transfer_matches_closed_form() {
     for f in [0.1, 1.0, 2.0, 13.07, 50.0, 400.0] {
         let w = 2.0 * std::f64::consts::PI * f;
         let g = transfer_matrix(&a, &b, &cm, &d, w).unwrap()[(0, 0)];
-        let exact = Complex::new(k, 0.0) / Complex::new(k - m * w * w, c * w);
+        let exact = oscillators::base_excited(m, k, c, w);
         assert!(rel(g, exact) < 1e-12, "f = {f}: {g} vs {exact}");
     }
     let poles = pancat_sim::linear::eigenvalues(&a).unwrap();
@@ -427,7 +428,7 @@ fn linear_model_matches_simulation_equations() {
     let m = LinearModel::from_pantograph(&p, None, true).unwrap();
     let s = [0.012, -0.3, 0.007, 0.21, -0.004];
     let y_cat = 0.02;
-    let fc = pancat_sim::contact::compression(p.uplift_force, p.shoe_stiffness, s[0], y_cat);
+    let fc = pancat_sim::contact::compression(p.uplift_force(), p.shoe_stiffness(), s[0], y_cat);
     let mut out = [0.0; 5];
     p.derivatives(&s, fc, pancat_sim::pantograph::Stop::Free, &mut out);
     let x = nalgebra::DVector::from_row_slice(&s);
@@ -442,7 +443,7 @@ fn linear_model_matches_simulation_equations() {
         );
     }
     let y = &m.c * &x + &m.d * &u;
-    assert!((y[2] - (fc - p.uplift_force)).abs() < 1e-9);
+    assert!((y[2] - (fc - p.uplift_force())).abs() < 1e-9);
 }
 
 #[test]

@@ -11,27 +11,20 @@ use counting::{allocations, count_this_thread};
 #[test]
 fn rk4_steps_allocate_nothing() {
     count_this_thread();
-    let mut spec = common::system("baseline");
     // Two pantographs, one with stops, so every branch of the step runs.
-    let mut second = spec.pantographs[0].clone();
-    second.start_position = -20.0;
-    second.stops = Some(pancat_sim::spec::StopsSpec {
-        lower: -0.01,
-        upper: 0.01,
-        ..Default::default()
-    });
-    spec.pantographs.push(second);
+    let mut spec =
+        pancat_sim::reference::variants::with_second_pantograph(common::system("baseline"));
     spec.speed_kmh = 185.0;
     let sys = System::from_spec(&spec).unwrap();
     let mut rk4 = Rk4::new(&sys);
     let mut y = sys.initial_state();
     let mut stops = vec![Default::default(); 2];
     let before = allocations();
-    for k in 0..sys.steps {
+    for k in 0..sys.steps() {
         rk4.step(
             &sys,
-            k as f64 * sys.time_step,
-            sys.time_step,
+            k as f64 * sys.time_step(),
+            sys.time_step(),
             &mut y,
             &mut stops,
         );
@@ -43,6 +36,6 @@ fn rk4_steps_allocate_nothing() {
         0,
         "{} allocations in {} steps",
         after - before,
-        sys.steps
+        sys.steps()
     );
 }

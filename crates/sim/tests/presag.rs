@@ -18,8 +18,8 @@ fn the_static_contact_wire_meets_the_target_at_every_dropper() {
     let spec = modern(200);
     let cat = Catenary::from_spec(&spec.catenary, "catenary").unwrap();
     let modes = Modes::compute(&cat).unwrap();
-    assert_eq!(cat.droppers.len(), 90);
-    for d in &cat.droppers {
+    assert_eq!(cat.droppers().len(), 90);
+    for d in cat.droppers() {
         let want = target(&cat, 0.055, d.position);
         // The series itself meets the target at the droppers (a linear solve).
         let exact = modes.static_displacement(d.position, true);
@@ -44,7 +44,7 @@ fn the_static_contact_wire_meets_the_target_at_every_dropper() {
     assert!((modes.static_displacement(mid, true) + 0.055).abs() < 1e-10);
     assert!(modes.static_displacement(220.0, true).abs() < 1e-10);
     // The modal state starts at rest about the static shape.
-    assert!(modes.sag_displacement.iter().all(|z| *z == 0.0));
+    assert!(modes.sag_displacement().iter().all(|z| *z == 0.0));
 }
 
 #[test]
@@ -69,12 +69,12 @@ fn a_standing_pantograph_meets_the_wire_on_its_static_shape() {
     )
     .unwrap();
     let h = r.history.as_ref().unwrap();
-    let want = sys.modes.static_profile(x);
-    assert!((want - target(&sys.modes.catenary, 0.055, x)).abs() < 1e-5);
+    let want = sys.modes().static_profile(x);
+    assert!((want - target(sys.modes().catenary(), 0.055, x)).abs() < 1e-5);
     // The pantograph starts on the wire's static height, pressing with its
     // 1 N: the wire stays on its static shape to within 1 N over the
     // catenary's stiffness (a few kN/m), and the uplift is measured from it.
-    let k = sys.modes.static_stiffness(x);
+    let k = sys.modes().static_stiffness(x);
     assert!(k > 1000.0 && k < 20000.0, "{k}");
     assert_eq!(h.samples[0].y_head, want);
     assert_eq!(h.samples[0].f_contact, 1.0);
@@ -87,12 +87,15 @@ fn a_standing_pantograph_meets_the_wire_on_its_static_shape() {
     for (j, &xj) in snap.x.iter().enumerate().step_by(37) {
         assert_eq!(
             snap.contact_wire[j],
-            sys.modes.static_displacement(xj, true)
+            sys.modes().static_displacement(xj, true)
         );
-        assert_eq!(snap.messenger[j], sys.modes.static_displacement(xj, false));
+        assert_eq!(
+            snap.messenger[j],
+            sys.modes().static_displacement(xj, false)
+        );
     }
     // The messenger sags far more (it carries both wires' weight).
-    assert!(sys.modes.static_displacement(247.5, false) < -0.3);
+    assert!(sys.modes().static_displacement(247.5, false) < -0.3);
     let up = r.pantographs[0].peak_uplift.displacement;
     assert!(up > 0.0 && up < 2.0 / k, "{up}");
 }

@@ -191,13 +191,13 @@ pub fn evaluate(
                 "k_midspan".into(),
                 m.static_stiffness(0.5 * (s.from + s.to)),
             );
-            if let Some(t) = m.catenary.towers.first() {
+            if let Some(t) = m.catenary().towers().first() {
                 out.insert("k_tower".into(), m.static_stiffness(t.position));
             }
-            out.insert("wave_speed".into(), m.catenary.wave_speed());
+            out.insert("wave_speed".into(), m.catenary().wave_speed());
             out.insert(
                 "first_mode_hz".into(),
-                m.omega[0] / (2.0 * std::f64::consts::PI),
+                m.omega()[0] / (2.0 * std::f64::consts::PI),
             );
         }
         AnalysisSpec::Lqr {
@@ -275,7 +275,7 @@ pub fn evaluate(
 /// The distance from the last support (fixed end or tower) before `x`, m.
 pub fn span_position(cat: &Catenary, x: f64) -> f64 {
     let last = cat
-        .towers
+        .towers()
         .iter()
         .map(|t| t.position)
         .filter(|&p| p <= x)
@@ -297,7 +297,7 @@ fn time_outputs(sys: &System, r: &RunReport, out: &mut Outputs) {
         put("peak_position", m.peak_uplift.position);
         put(
             "peak_span_position",
-            span_position(&sys.modes.catenary, m.peak_uplift.position),
+            span_position(sys.modes().catenary(), m.peak_uplift.position),
         );
         put("peak_uplift", m.peak_uplift.displacement);
         put("separations", m.separations.count as f64);
@@ -317,7 +317,7 @@ fn time_outputs(sys: &System, r: &RunReport, out: &mut Outputs) {
             put("stat_losses", d.losses_of_contact.count as f64);
         }
         if let Some((lo, hi)) = m.actuator_force {
-            let up = sys.pantographs[p].uplift_force;
+            let up = sys.pantographs()[p].uplift_force();
             put("actuator_min", lo);
             put("actuator_max", hi);
             put("control_force_min", lo + up);

@@ -53,6 +53,7 @@
 //! misprint, see `docs/thesis.md`.) A new kind of link element is added in
 //! [`element`] alone (its module docs say what it must provide).
 
+mod accessors;
 pub mod assembly;
 pub mod dynamics;
 pub mod element;
@@ -75,7 +76,7 @@ pub const MAX_STATES: usize = 2 * MAX_MASSES + 2;
 pub const PANTOGRAPH_STATES: usize = 5;
 
 /// Stops on one link between two masses.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Stops {
     /// The link (joining mass `link` to mass `link + 1`).
     pub link: usize,
@@ -86,7 +87,7 @@ pub struct Stops {
 }
 
 /// The series (air-cylinder) suspension.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Series {
     /// The mass it holds.
     pub mass: usize,
@@ -97,7 +98,7 @@ pub struct Series {
 }
 
 /// Which file form a pantograph was written in (it names the states).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Form {
     /// `head_mass`, `frame_mass`, ...: states y_h, v_h, y_f, v_f.
     TwoMass,
@@ -106,22 +107,30 @@ pub enum Form {
 }
 
 /// A validated pantograph (see the module docs).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Its fields are private: a pantograph is made only by
+/// [`Pantograph::from_spec`], so every one has passed its checks, and it is
+/// not deserialisable (read a [`PantographSpec`] instead):
+///
+/// ```compile_fail
+/// let p: pancat_sim::Pantograph = serde_json::from_str("{}").unwrap();
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Pantograph {
     /// Display name.
-    pub name: String,
+    pub(crate) name: String,
     /// The file form it was given in.
-    pub form: Form,
+    pub(crate) form: Form,
     /// Shoe stiffness K_s, N/m.
-    pub shoe_stiffness: f64,
+    pub(crate) shoe_stiffness: f64,
     /// Uplift force F_0, N.
-    pub uplift_force: f64,
+    pub(crate) uplift_force: f64,
     /// The stops, if any.
-    pub stops: Option<Stops>,
+    pub(crate) stops: Option<Stops>,
     /// The series suspension, if any.
-    pub series: Option<Series>,
+    pub(crate) series: Option<Series>,
     /// Position at t = 0, m.
-    pub start_position: f64,
+    pub(crate) start_position: f64,
     n: usize,
     mass: [f64; MAX_MASSES],
     links: [LinkElements; MAX_MASSES],

@@ -1,30 +1,15 @@
-//! Reference models shared by the integration tests.
+//! Helpers shared by the integration tests (the reference problems
+//! themselves, with their answers, are `pancat_sim::reference`).
 #![allow(dead_code)]
 
 use pancat_sim::pantograph::Stop;
 use pancat_sim::system::ContactShapes;
 use pancat_sim::{System, SystemSpec};
 
-/// The thesis's system files shipped under `studies/systems/`.
+/// The thesis's system files shipped under `studies/systems/`
+/// ([`pancat_sim::reference::system`]).
 pub fn system(name: &str) -> SystemSpec {
-    let path = format!(
-        "{}/../../studies/systems/{name}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    SystemSpec::from_json(&text).unwrap()
-}
-
-/// A bare taut-wire catenary (no droppers, towers or bending) of `m` sine terms.
-pub fn taut_wires(m: usize) -> serde_json::Value {
-    serde_json::json!({
-        "length": 100.0,
-        "messenger": {"tension": 9000.0, "density": 0.3},
-        "contact_wire": {"tension": 12000.0, "density": 1.0},
-        "sine_terms": m,
-        "modes": "all",
-        "damping_ratio": 0.0
-    })
+    pancat_sim::reference::system(name).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// Textbook RK4 on [`System::derivatives`], the reference for the fused
@@ -46,7 +31,7 @@ impl TextbookRk4 {
             k: std::array::from_fn(|_| vec![0.0; n]),
             stage: vec![0.0; n],
             phi: vec![0.0; sys.n_modes()],
-            contacts: vec![None; sys.pantographs.len()],
+            contacts: vec![None; sys.pantographs().len()],
             shapes: std::array::from_fn(|_| ContactShapes::new(sys)),
             last_end: None,
         }
@@ -88,8 +73,8 @@ impl TextbookRk4 {
         for i in 0..y.len() {
             y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        for (p, pant) in sys.pantographs.iter().enumerate() {
-            if pant.stops.is_none() {
+        for (p, pant) in sys.pantographs().iter().enumerate() {
+            if pant.stops().is_none() {
                 continue;
             }
             if let Some((_, compression)) = sys.contact(p, t + dt, y, &mut self.phi) {

@@ -68,7 +68,7 @@ pub(super) fn history(
             .map_err(|e| StudyError::Figure(e.to_string()))?;
         for &p in pantographs {
             let x0 = spec.pantographs.get(p).map_or(0.0, |q| q.start_position);
-            passages.push((color, passages_of(&m.catenary, x0, spec.speed_kmh / 3.6)));
+            passages.push((color, passages_of(m.catenary(), x0, spec.speed_kmh / 3.6)));
             let who = match (pantographs.len() > 1, rows.len() > 1) {
                 (true, true) => format!("{name}, pantograph {}", p + 1),
                 (true, false) => format!("pantograph {}", p + 1),
@@ -151,11 +151,11 @@ fn passages_of(cat: &Catenary, x0: f64, speed: f64) -> Passages {
         t.dedup();
         t
     };
-    let towers = cat.towers.iter().map(|t| t.position);
-    let arms = cat.steady_arms.iter().map(|a| a.position);
+    let towers = cat.towers().iter().map(|t| t.position);
+    let arms = cat.steady_arms().iter().map(|a| a.position);
     Passages {
         supports: times(&mut towers.chain(arms)),
-        droppers: times(&mut cat.droppers.iter().map(|d| d.position)),
+        droppers: times(&mut cat.droppers().iter().map(|d| d.position)),
     }
 }
 
@@ -227,9 +227,9 @@ pub(super) fn snapshots(
         system_spec(&resolved.points[r].system).map_err(|e| StudyError::Figure(e.to_string()))?;
     let towers: Vec<f64> = build(&spec, modes)
         .map_err(|e| StudyError::Figure(e.to_string()))?
-        .modes
-        .catenary
-        .towers
+        .modes()
+        .catenary()
+        .towers()
         .iter()
         .map(|t| t.position)
         .collect();
