@@ -8,15 +8,18 @@
 //! The catenary's modal equations are linear and uncoupled, apart from the
 //! contact forces F_p φ_i(x_p) that the pantographs apply. So what a stage
 //! needs from the N modes is one number per pantograph, the wire
-//! displacement Σ φ_i z_i at its contact point, and all of a stage's modal
-//! work fits in **one pass** over the modes (four at a time, in
-//! [`Block`]s): it evaluates the stage's modal accelerations with the
-//! stage's contact forces, adds them into the step's update, forms the
-//! next stage's modal state and accumulates the next stage's wire
-//! displacements. Between passes the pantographs are evaluated (a few
-//! dozen flops each). A step is five passes over the modes (one dot product
-//! to start, then one per stage): O(N) per pantograph, with a small fixed
-//! cost.
+//! displacement Σ φ_i z_i at its contact point. For one or two pantographs
+//! without slack droppers every stage's wire displacement is a combination
+//! of eleven dot products per pantograph taken at the step's start, so the
+//! pantographs' four stages are solved first and then **one** pass over the
+//! modes (four at a time, in [`Block`]s) forms the stage accelerations, the
+//! update and the next step's dot products (`integrator/onepass.rs`). Slack droppers,
+//! three or more pantographs and steps off the run's grid take the
+//! stage-by-stage passes instead (`integrator/stages.rs`): one pass per stage, which
+//! evaluates the stage's modal accelerations, adds them into the update,
+//! forms the next stage's modal state and accumulates its wire
+//! displacements. Either way a step is O(N) per pantograph, with a fixed
+//! cost for the pantographs' stages.
 //!
 //! The mode shapes at the stages' positions are not interpolated: they are
 //! the sine series evaluated exactly at the points of the run's path,
@@ -27,8 +30,8 @@
 //! the update accumulates `y + h/6·k1 + h/3·k2 + h/3·k3 + h/6·k4` stage by
 //! stage (so no k is kept), and every multiply–add is fused where the
 //! processor has FMA ([`crate::arith`]). It agrees with textbook RK4 to
-//! rounding: the test `fused_steps_match_textbook_rk4` checks 1e-12 of each
-//! state's scale over 600 steps.
+//! rounding: the test `fused_steps_match_textbook_rk4` checks 1e-10 of each
+//! state's scale over 3000 steps, in every branch of the step.
 //!
 //! Discrete events are handled at step boundaries: the head–frame stops
 //! engage and release there ([`crate::pantograph::Pantograph::update_stops`]);
@@ -45,7 +48,10 @@ use crate::path::{point_time, PathCursor};
 use crate::system::System;
 
 mod onepass;
+mod points;
 mod stages;
+
+use points::{dropper_stage, slack_droppers, Shapes, StagePoint};
 
 use stages::{local_states, pantograph_rk, pantograph_stage, stage, update_stops, StageArgs};
 
@@ -79,80 +85,6 @@ enum Pass {
     Second,
     Third,
     Last,
-}
-
-/// Where a stage's pantographs are: whether each is under the catenary,
-/// and the slack-dropper candidates near them.
-#[derive(Debug, Clone)]
-struct StagePoint {
-    under: Vec<bool>,
-    cands: Vec<usize>,
-    n_cands: usize,
-}
-
-impl StagePoint {
-    fn new(sys: &System) -> Self {
-        StagePoint {
-            under: vec![false; sys.pantographs.len()],
-            cands: vec![0; slack_droppers(sys)],
-            n_cands: 0,
-        }
-    }
-
-    #[inline(always)]
-    fn set(&mut self, sys: &System, t: f64, n_p: usize) {
-        for (p, u) in self.under[..n_p].iter_mut().enumerate() {
-            *u = sys.under_catenary(sys.position(p, t));
-        }
-        if let Some(sl) = &sys.slack {
-            let under = &self.under;
-            let xs = (0..n_p).filter(|&p| under[p]).map(|p| sys.position(p, t));
-            self.n_cands = sl.candidates(xs, &mut self.cands);
-        }
-    }
-
-    #[inline(always)]
-    fn candidates(&self) -> &[usize] {
-        &self.cands[..self.n_cands]
-    }
-}
-
-/// A stage's shapes: every pantograph's `width` blocks (the kept modes'
-/// `nb`, then with a pre-sag the static shape's block), and where it is.
-#[derive(Clone, Copy)]
-struct Shapes<'a> {
-    phi: &'a [Block],
-    width: usize,
-    nb: usize,
-    rest: bool,
-    point: &'a StagePoint,
-}
-
-impl Shapes<'_> {
-    #[inline(always)]
-    fn of(&self, p: usize) -> &[Block] {
-        &self.phi[p * self.width..p * self.width + self.nb]
-    }
-
-    #[inline(always)]
-    fn block(&self, p: usize, b: usize) -> Block {
-        self.phi[p * self.width + b]
-    }
-
-    /// The wire at pantograph `p` for the modal part `modal`.
-    #[inline(always)]
-    fn wire(&self, p: usize, modal: f64) -> f64 {
-        if self.rest {
-            modal + self.phi[(p + 1) * self.width - 1][0]
-        } else {
-            modal
-        }
-    }
-
-    #[inline(always)]
-    fn under(&self, p: usize) -> bool {
-        self.point.under[p]
-    }
 }
 
 /// Scratch space for RK4 on one system: use one `Rk4` per system.
@@ -234,22 +166,6 @@ macro_rules! dispatch {
     };
 }
 pub(crate) use dispatch;
-
-/// Number of droppers that may slacken (0 without slack droppers).
-fn slack_droppers(system: &System) -> usize {
-    system.slack.as_ref().map_or(0, |s| s.positions.len())
-}
-
-/// The modal force coefficients of the slack-dropper candidates of
-/// `point` at elongations `dwire`.
-#[inline(always)]
-fn dropper_stage(sys: &System, point: &StagePoint, dwire: &[f64], dforce: &mut [f64]) {
-    if let Some(sl) = &sys.slack {
-        for (c, &d) in point.candidates().iter().enumerate() {
-            dforce[c] = sl.correction(d, dwire[c]);
-        }
-    }
-}
 
 /// Σ a_i b_i over blocks (lane-wise partial sums, then the lanes in a fixed order).
 #[inline(always)]
