@@ -1,6 +1,9 @@
 //! A progress sink that asks to stop ends a search with
 //! `OptimizeError::Cancelled`, after few more evaluations.
 
+mod common;
+
+use common::in_pool;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use pancat_optimize::progress::Progress;
@@ -56,14 +59,6 @@ fn a_cancelled_grid_stops() {
     );
     // 3600 points; each worker thread finishes at most the point it started.
     assert!(calls < 10 + 64, "{calls} evaluations");
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
 }
 
 const SIMPLEX: &str = r#"{"nelder_mead": {"max_iters": 10000, "tolerance": 1e-30, "restarts": 5}}"#;

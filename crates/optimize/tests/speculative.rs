@@ -4,7 +4,9 @@
 //! functions that take every kind of step, at 1, 2 and 4 threads and at
 //! every speculation width.
 
-use std::path::PathBuf;
+mod common;
+
+use common::{in_pool, study};
 
 use pancat_optimize::bounds::DesignSpace;
 use pancat_optimize::method::nelder_mead::{
@@ -13,24 +15,7 @@ use pancat_optimize::method::nelder_mead::{
 use pancat_optimize::method::speculative::StepCounts;
 use pancat_optimize::progress::NoProgress;
 use pancat_optimize::state::{Record, Tracker};
-use pancat_optimize::{FnObjective, NelderMeadSettings, Objective, Study};
-
-fn study(name: &str) -> Study {
-    let path = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/optimize"
-    ))
-    .join(name);
-    Study::from_file(&path).unwrap()
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
-}
+use pancat_optimize::{FnObjective, NelderMeadSettings, Objective};
 
 /// One simplex run: the outcome and every evaluation recorded.
 fn simplex(

@@ -3,22 +3,15 @@
 //! whole base JSON — at points inside and outside the box, at points that
 //! break a constraint or the model's types, for every study file.
 
-use std::path::PathBuf;
+mod common;
+
+use common::study;
 
 use serde_json::json;
 
 use pancat_optimize::base::SplitBase;
 use pancat_optimize::progress::NoProgress;
 use pancat_optimize::{Objective, Study};
-
-fn study(name: &str) -> Study {
-    let path = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/optimize"
-    ))
-    .join(name);
-    Study::from_file(&path).unwrap()
-}
 
 /// Points spread over (and beyond) the box: each variable at 9 fractions
 /// of its range, from −0.5 to 1.5, the variables shifted against each other.

@@ -3,20 +3,14 @@
 //! than the recorded runs (`results/optimize/`) so each test stays short.
 //! The bounds checked are the thesis's published figures, unchanged.
 
-use std::path::PathBuf;
+mod common;
+
+use common::study_file;
 
 use pancat_optimize::method::{GridPoints, GridThenNelderMeadSettings};
 use pancat_optimize::progress::NoProgress;
 use pancat_optimize::report::StudyReport;
 use pancat_optimize::{GridSettings, Method, NelderMeadSettings, Study};
-
-fn study_file(name: &str) -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../studies/optimize"
-    ))
-    .join(name)
-}
 
 /// Runs a study file with a smaller grid and iteration cap.
 fn run(name: &str, points: GridPoints, max_iters: u64) -> StudyReport {
