@@ -92,6 +92,12 @@ pub struct PathShapes {
 }
 
 impl PathShapes {
+    /// Every point's shapes (layout above).
+    #[inline(always)]
+    pub(crate) fn data(&self) -> &[Block] {
+        &self.data
+    }
+
     fn bytes(&self) -> usize {
         self.data.len() * std::mem::size_of::<Block>()
     }
@@ -266,6 +272,11 @@ impl PathCursor {
         }
         let o = (j - self.first) * s;
         Some(&self.chunk[o..o + n * s])
+    }
+
+    /// The whole path, when it is held whole (not a chunk at a time).
+    pub(crate) fn whole(&self) -> Option<Arc<PathShapes>> {
+        self.shared.clone()
     }
 
     /// Blocks per point.

@@ -151,6 +151,64 @@ fn window(sys: &System, p: usize) -> (f64, f64) {
     (from, to)
 }
 
+/// The status of a run whose sample at step `k` (time `t`, s) has a
+/// contact force or wire displacement past any representable physics
+/// ([`DIVERGENCE_LIMIT`]): the run has diverged, and stops before the
+/// sample spoils the metrics (their sums of squares must stay finite).
+/// `reached` becomes `k` where the state itself is non-finite (as if found
+/// at the end of the step that made it).
+#[inline(always)]
+fn diverged(
+    sys: &System,
+    y: &[f64],
+    contacts: &[Option<(f64, f64)>],
+    k: usize,
+    t: f64,
+    reached: &mut usize,
+) -> Option<RunStatus> {
+    let p = contacts.iter().position(|c| {
+        c.is_some_and(|(y, f)| !(f.abs() <= DIVERGENCE_LIMIT && y.abs() <= DIVERGENCE_LIMIT))
+    })?;
+    let quantity = match y.iter().position(|v| !v.is_finite()) {
+        Some(i) => {
+            *reached = k;
+            non_finite_name(sys, i)
+        }
+        None => format!("pantographs[{p}].contact_force (diverged past {DIVERGENCE_LIMIT:e})"),
+    };
+    Some(RunStatus::NonFinite { time: t, quantity })
+}
+
+/// After step `k` (from `t`): the outputs (the next step's contacts) are
+/// checked at the next step's start; the whole state every
+/// [`FLUSH_EVERY`] steps and at the end (a non-finite value the contacts
+/// do not see yet: a mode without amplitude at the pantographs, a
+/// pantograph off the catenary), with the flush of decayed values. The
+/// status if the state is non-finite (`reached` then becomes `k + 1`).
+#[inline(always)]
+fn after_step(
+    sys: &System,
+    y: &mut [f64],
+    k: usize,
+    t: f64,
+    reached: &mut usize,
+) -> Option<RunStatus> {
+    if k % FLUSH_EVERY == FLUSH_EVERY - 1 || k + 1 == sys.steps {
+        if !all_finite(y) {
+            let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            *reached = k + 1;
+            return Some(RunStatus::NonFinite {
+                time: t + sys.time_step,
+                quantity: non_finite_name(sys, i),
+            });
+        }
+        if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
+            flush_decayed(y);
+        }
+    }
+    None
+}
+
 fn non_finite_name(sys: &System, i: usize) -> String {
     let n = sys.padded_modes();
     if i < n {
@@ -282,7 +340,47 @@ fn simulate_n<F: crate::arith::MulAdd>(
     let n = sys.n_modes();
     let mut status = RunStatus::Completed;
     let mut reached = 0;
-    for k in 0..=steps {
+    // One pantograph and nothing recorded but its metrics (a search's
+    // runs): the lean steps (`integrator/lean.rs`, the same bits) up to
+    // the last step, which the general loop takes with the last sample.
+    let lean = (ns != 0
+        && observers.is_empty()
+        && history.is_none()
+        && snapshot_steps.is_empty()
+        && recorder.is_none())
+    .then(|| rk4.lean(sys))
+    .flatten();
+    let mut first = 0;
+    if let Some(lean) = &lean {
+        let (pant, off) = (&sys.pantographs[0], sys.pantograph_offset(0));
+        for k in 0..steps - 1 {
+            let t = k as f64 * dt;
+            let contact = rk4.begin_lean::<F>(lean, sys, k, &y, &stops, ns);
+            if let Some(s) = diverged(sys, &y, std::slice::from_ref(&contact), k, t, &mut reached) {
+                status = s;
+                break;
+            }
+            if let Some((y_cat, compression)) = contact {
+                let actuator = pant.actuator_force(&y[off..]);
+                let uplift = y_cat - rk4.rest(0);
+                monitors[0].observe(t, sys.position(0, t), uplift, compression, actuator);
+            }
+            reached = k;
+            rk4.complete_lean::<F>(lean, sys, k, &mut y, &mut stops, ns);
+            if let Some(s) = after_step(sys, &mut y, k, t, &mut reached) {
+                status = s;
+                break;
+            }
+            first = k + 1;
+        }
+    }
+    // (None left after a stop.)
+    let first = if status == RunStatus::Completed {
+        first
+    } else {
+        steps + 1
+    };
+    for k in first..=steps {
         let t = k as f64 * dt;
         // The sample at t: from the step's first stage, or (last sample) computed here.
         if k < steps {
@@ -294,23 +392,8 @@ fn simulate_n<F: crate::arith::MulAdd>(
             }
         }
         let contacts: &[Option<(f64, f64)>] = &last_contacts;
-        // A contact force or wire displacement past any representable physics
-        // means the run has diverged: stop before the sample spoils the metrics
-        // (their sums of squares must stay finite).
-        if let Some(p) = contacts.iter().position(|c| {
-            c.is_some_and(|(y, f)| !(f.abs() <= DIVERGENCE_LIMIT && y.abs() <= DIVERGENCE_LIMIT))
-        }) {
-            let quantity = match y.iter().position(|v| !v.is_finite()) {
-                Some(i) => {
-                    // As if found at the end of the step that made it.
-                    reached = k;
-                    non_finite_name(sys, i)
-                }
-                None => {
-                    format!("pantographs[{p}].contact_force (diverged past {DIVERGENCE_LIMIT:e})")
-                }
-            };
-            status = RunStatus::NonFinite { time: t, quantity };
+        if let Some(s) = diverged(sys, &y, contacts, k, t, &mut reached) {
+            status = s;
             break;
         }
         let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
@@ -377,24 +460,9 @@ fn simulate_n<F: crate::arith::MulAdd>(
             break;
         }
         rk4.complete_n::<F>(sys, t, dt, &mut y, &mut stops, n_p, ns);
-        // The outputs (the next step's contacts) are checked at the next
-        // step's start; the whole state every FLUSH_EVERY steps and at the
-        // end (a non-finite value the contacts do not see yet: a mode
-        // without amplitude at the pantographs, a pantograph off the
-        // catenary).
-        if k % FLUSH_EVERY == FLUSH_EVERY - 1 || k + 1 == steps {
-            if !all_finite(&y) {
-                let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                status = RunStatus::NonFinite {
-                    time: t + dt,
-                    quantity: non_finite_name(sys, i),
-                };
-                reached = k + 1;
-                break;
-            }
-            if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
-                flush_decayed(&mut y);
-            }
+        if let Some(s) = after_step(sys, &mut y, k, t, &mut reached) {
+            status = s;
+            break;
         }
     }
     let mut pantographs: Vec<ContactMetrics> =

@@ -152,3 +152,76 @@ fn fused_steps_match_textbook_rk4() {
     });
     compare("modern, slack droppers", &modern, 3000);
 }
+
+/// A run's report as JSON (every number written to its shortest
+/// round-trip form, so equal text is equal bits).
+fn report_json(sys: &System, opts: &pancat_sim::RunOptions) -> String {
+    serde_json::to_string(&pancat_sim::simulate(sys, opts).unwrap()).unwrap()
+}
+
+/// The driver's lean steps (one pantograph, only metrics recorded:
+/// `integrator/lean.rs`) give what the general step gives (taken when a
+/// history is recorded) to the bit, in every branch the lean step has:
+/// losses of contact, stops engaging, a pre-sag, a pantograph arriving late
+/// or leaving early, feedback, an air-cylinder suspension, a series
+/// suspension, a three-mass chain, and a run that diverges.
+#[test]
+fn lean_and_general_steps_agree_to_the_bit() {
+    let lean = pancat_sim::RunOptions::default();
+    let general = pancat_sim::RunOptions {
+        history_every: Some(usize::MAX),
+        ..Default::default()
+    };
+    let mut cases: Vec<(String, pancat_sim::SystemSpec)> = Vec::new();
+    for v in [135.0, 170.0, 185.0] {
+        let mut s = common::system("baseline");
+        s.speed_kmh = v;
+        cases.push((format!("baseline {v}"), s));
+    }
+    for f in [
+        "aluminium",
+        "ideal",
+        "active",
+        "active-improved",
+        "lqr-full-state",
+        "three-mass",
+    ] {
+        cases.push((f.to_string(), common::system(f)));
+    }
+    let mut modern = common::system("modern-high-speed");
+    modern.catenary.sine_terms = 200;
+    modern.pantographs[0].stops = Some(StopsSpec {
+        lower: -0.002,
+        upper: 0.002,
+        ..Default::default()
+    });
+    cases.push(("modern, pre-sag, stops".into(), modern));
+    let mut late = common::system("baseline");
+    late.speed_kmh = 185.0;
+    late.pantographs[0].start_position = -20.0;
+    late.pantographs[0].series_suspension = Some(SeriesSuspensionSpec {
+        stiffness: 800.0,
+        damping: 120.0,
+        ..Default::default()
+    });
+    cases.push(("late, series suspension".into(), late.clone()));
+    let mut early = late.clone();
+    early.pantographs[0].start_position = 60.0;
+    cases.push(("leaving early".into(), early));
+    let mut diverging = common::system("active");
+    if let Some(fb) = diverging.pantographs[0].feedback.as_mut() {
+        (fb.c1, fb.c2, fb.c3, fb.c4) = (-40.0 * fb.c1, 5e3, -40.0 * fb.c3, 5e3);
+    }
+    cases.push(("diverging".into(), diverging));
+    let mut statuses = Vec::new();
+    for (name, spec) in &cases {
+        let sys = System::from_spec(spec).unwrap();
+        let (a, b) = (report_json(&sys, &lean), report_json(&sys, &general));
+        assert_eq!(a, b, "{name}: the lean and general runs differ");
+        statuses.push(serde_json::from_str::<serde_json::Value>(&a).unwrap()["status"].clone());
+    }
+    assert!(
+        statuses.iter().any(|s| s == "non_finite"),
+        "no case diverged: {statuses:?}"
+    );
+}

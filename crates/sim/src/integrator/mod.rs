@@ -47,6 +47,7 @@ use crate::pantograph::{Stop, MAX_STATES};
 use crate::path::{point_time, PathCursor};
 use crate::system::System;
 
+mod lean;
 mod onepass;
 mod points;
 mod stages;
@@ -398,12 +399,7 @@ impl Rk4 {
             if self.red_at != Some(j) {
                 let view = |i: usize, p: usize| &path[i * stride + p * self.width..][..nb];
                 self.red = match n_p {
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-                    1 if F::FUSED => unsafe {
-                        onepass::avx2::reduce(&modal_view(sys, nb, view, [0, 1, 2]), z, zd)
-                    },
-                    1 => onepass::reduce::<F, 1>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
+                    1 => reduce_one::<F>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
                     _ => onepass::reduce::<F, 2>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
                 };
                 self.red_at = Some(j);
@@ -538,15 +534,7 @@ impl Rk4 {
                     1 => {
                         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
                         let nx = has_next.then(|| ([view(3, 0)], [view(4, 0)]));
-                        #[cfg(target_arch = "x86_64")]
-                        if F::FUSED {
-                            // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-                            unsafe { onepass::avx2::update(&m, nx, z, zd, dt, f) }
-                        } else {
-                            onepass::update::<F, 1>(&m, nx, z, zd, dt, f)
-                        }
-                        #[cfg(not(target_arch = "x86_64"))]
-                        onepass::update::<F, 1>(&m, nx, z, zd, dt, f)
+                        update_one::<F>(&m, nx, z, zd, dt, f)
                     }
                     _ => {
                         let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
@@ -592,6 +580,35 @@ impl Rk4 {
         }
         update_stops::<F>(sys, y, stops, &shapes[2], end_wire.as_ref(), n_p);
     }
+}
+
+/// [`onepass::reduce`] for one pantograph (its AVX2 form where `F` is fused).
+#[inline(always)]
+fn reduce_one<F: MulAdd>(m: &onepass::Modal<1>, z: &[Block], zd: &[Block]) -> onepass::Reduction {
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+        return unsafe { onepass::avx2::reduce(m, z, zd) };
+    }
+    onepass::reduce::<F, 1>(m, z, zd)
+}
+
+/// [`onepass::update`] for one pantograph (its AVX2 form where `F` is fused).
+#[inline(always)]
+fn update_one<F: MulAdd>(
+    m: &onepass::Modal<1>,
+    next: onepass::NextShapes<1>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    h: f64,
+    f: &[[f64; 2]; 4],
+) -> Option<onepass::Reduction> {
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+        return unsafe { onepass::avx2::update(m, next, z, zd, h, f) };
+    }
+    onepass::update::<F, 1>(m, next, z, zd, h, f)
 }
 
 /// The modes' data of a one-pass step: `view(i, p)` gives pantograph `p`'s

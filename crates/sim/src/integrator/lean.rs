@@ -1,0 +1,204 @@
+//! The driver's steps for one pantograph without slack droppers on a path
+//! held whole (the thesis's systems and every search over them): the
+//! one-pass step ([`super::onepass`]) with what is fixed for the run —
+//! the path's shapes, the layout, whether there is a pre-sag — looked up
+//! once ([`Lean`]) instead of at every step, and no test of what cannot
+//! happen on the run's own grid (a step off it, a second pantograph, a
+//! path held a chunk at a time).
+//!
+//! [`Rk4::begin_lean`] and [`Rk4::complete_lean`] are [`Rk4::begin_n`] and
+//! [`Rk4::complete_n`] for that case: the same operations in the same
+//! order, so the same bits (the test `lean_and_general_steps_agree_to_the_bit`
+//! in `tests/integrator.rs` compares whole runs), and they leave the
+//! integrator as those would, so the general step can take over at any
+//! step. A new kind of element that the pantograph's stage or the modal
+//! pass must see belongs in the functions both call
+//! ([`crate::Pantograph::derivatives`], [`super::onepass`]); one that
+//! changes what a step does at a point (like slack droppers) must make
+//! [`Rk4::lean`] refuse the system.
+
+use std::sync::Arc;
+
+use super::stages::pantograph_rk;
+use super::{modal_view, reduce_one, update_one, Pass, Rk4};
+use crate::arith::MulAdd;
+use crate::catenary::basis::LANES;
+use crate::contact;
+use crate::pantograph::{Stop, MAX_STATES};
+use crate::path::{point_time, PathShapes};
+use crate::system::System;
+
+/// What is fixed for a run of lean steps (from [`Rk4::lean`]).
+pub(crate) struct Lean {
+    path: Arc<PathShapes>,
+    /// Blocks per path point, blocks per pantograph, blocks of modes.
+    stride: usize,
+    width: usize,
+    nb: usize,
+    /// Whether the path's points carry the static shape (a pre-sag).
+    rest: bool,
+    /// Where the pantograph's states start in the state vector.
+    off: usize,
+}
+
+impl Lean {
+    /// The static wire height at point `i` of a step's window (`pts`), m.
+    #[inline(always)]
+    fn stat(&self, pts: &[crate::catenary::basis::Block], i: usize) -> f64 {
+        pts[i * self.stride + self.width - 1][0]
+    }
+
+    /// The wire height for a modal part `modal` at point `i` of `pts`.
+    #[inline(always)]
+    fn wire(&self, pts: &[crate::catenary::basis::Block], i: usize, modal: f64) -> f64 {
+        if self.rest {
+            modal + self.stat(pts, i)
+        } else {
+            modal
+        }
+    }
+}
+
+impl Rk4 {
+    /// The lean steps' fixed data for `sys` (this integrator's system),
+    /// or `None` where the general step must run: more than one
+    /// pantograph, slack droppers, fewer than two steps, or a path held a
+    /// chunk at a time.
+    pub(crate) fn lean(&self, sys: &System) -> Option<Lean> {
+        if sys.pantographs.len() != 1 || sys.slack.is_some() || sys.steps < 2 {
+            return None;
+        }
+        let path = self.path.whole().filter(|_| self.path.fits(sys))?;
+        Some(Lean {
+            path,
+            stride: self.path.stride(),
+            width: self.width,
+            nb: self.modal.len(),
+            rest: sys.modes.has_static_profile(),
+            off: sys.pantograph_offset(0),
+        })
+    }
+
+    /// [`Rk4::begin_n`] at the driver's step `k` (t = k·h) for `k` up to
+    /// `steps − 2` (so the path holds the next step's points), with `ns`
+    /// the pantograph's number of states: the pantograph's (wire
+    /// displacement, compression) at t, `None` off the catenary.
+    #[inline(always)]
+    pub(crate) fn begin_lean<F: MulAdd>(
+        &mut self,
+        lean: &Lean,
+        sys: &System,
+        k: usize,
+        y: &[f64],
+        stops: &[Stop],
+        ns: usize,
+    ) -> Option<(f64, f64)> {
+        let (s, nb, j) = (lean.stride, lean.nb, 2 * k);
+        let pts = &lean.path.data()[j * s..(j + 5) * s];
+        if k == 0 || self.red_at != Some(j) {
+            let (z, zd) = y[..2 * nb * LANES].split_at(nb * LANES);
+            let (z, zd) = (z.as_chunks::<LANES>().0, zd.as_chunks::<LANES>().0);
+            let view = |i: usize, _p: usize| &pts[i * s..][..nb];
+            self.red = reduce_one::<F>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd);
+            self.red_at = Some(j);
+        }
+        let t = k as f64 * sys.time_step;
+        self.rest[0] = lean.wire(pts, 0, 0.0);
+        let pant = &sys.pantographs[0];
+        let sc = &mut self.pants[0];
+        sc.stage[..ns].copy_from_slice(&y[lean.off..lean.off + ns]);
+        if !sys.under_catenary(sys.position(0, t)) {
+            self.contacts[0] = None;
+            self.force[0] = 0.0;
+            sc.deriv = [0.0; MAX_STATES];
+            return None;
+        }
+        let y_cat = lean.wire(pts, 0, self.red.start(0));
+        let compression =
+            contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
+        let force = contact::contact_force(compression);
+        self.force[0] = force;
+        pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, (ns - 1) / 2);
+        self.contacts[0] = Some((y_cat, compression));
+        self.contacts[0]
+    }
+
+    /// [`Rk4::complete_n`] for the step begun by [`Rk4::begin_lean`].
+    #[inline(always)]
+    pub(crate) fn complete_lean<F: MulAdd>(
+        &mut self,
+        lean: &Lean,
+        sys: &System,
+        k: usize,
+        y: &mut [f64],
+        stops: &mut [Stop],
+        ns: usize,
+    ) {
+        let (s, nb, j) = (lean.stride, lean.nb, 2 * k);
+        let dt = sys.time_step;
+        let pts = &lean.path.data()[j * s..(j + 5) * s];
+        let under = |i: usize| sys.under_catenary(sys.position(0, point_time(j + i, dt)));
+        let (under_mid, under_end) = (under(1), under(2));
+        let pant = &sys.pantographs[0];
+        let masses = (ns - 1) / 2;
+        let f = &mut self.stage_forces;
+        f[0][0] = self.force[0];
+        let (modal, pant_states) = y.split_at_mut(lean.off);
+        let (z, zd) = modal.split_at_mut(nb * LANES);
+        let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
+        let steps = [
+            (Pass::First, 0.5 * dt, 1, under_mid),
+            (Pass::Second, 0.5 * dt, 1, under_mid),
+            (Pass::Third, dt, 2, under_end),
+        ];
+        for (stage, (pass, a, point, under)) in steps.into_iter().enumerate() {
+            pantograph_rk(pass, a, sys, pant_states, &mut self.pants, 1, ns);
+            let sc = &mut self.pants[0];
+            let force = if under {
+                let modal = self.red.wire(0, stage + 1, dt, f, 1);
+                let y_cat = lean.wire(pts, point, modal);
+                let compression = contact::compression(
+                    pant.uplift_force,
+                    pant.shoe_stiffness,
+                    sc.stage[0],
+                    y_cat,
+                );
+                let force = contact::contact_force(compression);
+                pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, masses);
+                force
+            } else {
+                sc.deriv = [0.0; MAX_STATES];
+                0.0
+            };
+            f[stage + 1][0] = force;
+        }
+        self.force[0] = f[3][0];
+        pantograph_rk(
+            Pass::Last,
+            dt / 6.0,
+            sys,
+            pant_states,
+            &mut self.pants,
+            1,
+            ns,
+        );
+        let view = |i: usize, _p: usize| &pts[i * s..][..nb];
+        let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
+        let next = Some(([view(3, 0)], [view(4, 0)]));
+        // With the next step's shapes given, the next step's sums come back.
+        let next = update_one::<F>(&m, next, z, zd, dt, f);
+        self.red_at = next.map(|_| j + 2);
+        let Some(r) = next else { return };
+        self.red = r;
+        // The stops at the step's end (`update_stops` with the carried sums).
+        if pant.stops.is_some() && under_end {
+            let off = lean.off;
+            let y_cat = lean.wire(pts, 2, r.start(0));
+            let compression =
+                contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
+            let force = contact::contact_force(compression);
+            let e = off + pant.n_states();
+            stops[0] = pant.update_stops(&mut y[off..e], force, stops[0]);
+        }
+    }
+}
