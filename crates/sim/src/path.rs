@@ -89,6 +89,10 @@ impl PathKey {
 pub struct PathShapes {
     key: PathKey,
     data: Vec<Block>,
+    /// With one pantograph, each step's products of shapes alone (the
+    /// one-pass step's φm·φ1, φe·(cφ1), φe·φm: `integrator/onepass.rs`),
+    /// summed as the step's pass would sum them; empty otherwise.
+    cross: Vec<[f64; 3]>,
 }
 
 impl PathShapes {
@@ -98,8 +102,15 @@ impl PathShapes {
         &self.data
     }
 
+    /// Step k's products of shapes alone (one pantograph; see `cross`).
+    #[inline(always)]
+    pub(crate) fn cross(&self) -> &[[f64; 3]] {
+        &self.cross
+    }
+
     fn bytes(&self) -> usize {
         self.data.len() * std::mem::size_of::<Block>()
+            + self.cross.len() * std::mem::size_of::<[f64; 3]>()
     }
 }
 
@@ -150,6 +161,30 @@ pub(crate) fn fill<F: MulAdd>(
     sys.modes.basis().eval_points::<F>(xs, sines, out);
 }
 
+/// Each step's products of one pantograph's shapes alone on the path
+/// `data` (see [`PathShapes`]): the sums of `onepass::Sums::add`, block
+/// by block in order, then the lanes as `onepass::Sums::finish` adds
+/// them, so the same bits as the step's own pass.
+#[inline(always)]
+fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3]>) {
+    let w = sys.modes.basis().width();
+    let nb = crate::catenary::basis::blocks_for(sys.n_modes());
+    let c = &sys.damping[..nb];
+    let lanes = |b: Block| (b[0] + b[1]) + (b[2] + b[3]);
+    for k in 0..sys.steps {
+        let at = |i: usize| &data[(2 * k + i) * w..][..nb];
+        let (p1, pm, pe) = (at(0), at(1), at(2));
+        let mut s = [[0.0; LANES]; 3];
+        for b in 0..nb {
+            let cp1: Block = std::array::from_fn(|l| c[b][l] * p1[b][l]);
+            s[0] = F::mul_add_block(pm[b], p1[b], s[0]);
+            s[1] = F::mul_add_block(pe[b], cp1, s[1]);
+            s[2] = F::mul_add_block(pe[b], pm[b], s[2]);
+        }
+        out.push(s.map(lanes));
+    }
+}
+
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 unsafe fn fill_fused(
     sys: &System,
@@ -157,8 +192,12 @@ unsafe fn fill_fused(
     xs: &mut [f64],
     sines: &mut [f64],
     out: &mut [Block],
+    cross: &mut Vec<[f64; 3]>,
 ) {
-    fill::<crate::arith::Fused>(sys, 0, count, xs, sines, out)
+    fill::<crate::arith::Fused>(sys, 0, count, xs, sines, out);
+    if sys.pantographs.len() == 1 {
+        cross_products::<crate::arith::Fused>(sys, out, cross);
+    }
 }
 
 /// `sys`'s whole path from its modes' cache, evaluated (and cached) if not
@@ -181,13 +220,18 @@ pub(crate) fn shared(sys: &System) -> Option<Arc<PathShapes>> {
     let mut data = vec![[0.0; LANES]; points * n_p * basis.width()];
     let mut xs = vec![0.0; points * n_p];
     let mut sines = vec![0.0; basis.scratch_len()];
+    // (Reserved: a run allocates as often whatever its length.)
+    let mut cross = Vec::with_capacity(if n_p == 1 { sys.steps } else { 0 });
     if crate::arith::has_fma() {
         // SAFETY: the processor has what `fill_fused` is compiled for.
-        unsafe { fill_fused(sys, points, &mut xs, &mut sines, &mut data) };
+        unsafe { fill_fused(sys, points, &mut xs, &mut sines, &mut data, &mut cross) };
     } else {
         fill::<crate::arith::Plain>(sys, 0, points, &mut xs, &mut sines, &mut data);
+        if n_p == 1 {
+            cross_products::<crate::arith::Plain>(sys, &data, &mut cross);
+        }
     }
-    let path = Arc::new(PathShapes { key, data });
+    let path = Arc::new(PathShapes { key, data, cross });
     if let Ok(mut c) = cache.lock() {
         if !c.iter().any(|p| p.key == path.key) {
             c.push(path.clone());

@@ -186,7 +186,8 @@ impl Rk4 {
         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
         let next = Some(([view(3, 0)], [view(4, 0)]));
         // With the next step's shapes given, the next step's sums come back.
-        let next = update_one::<F>(&m, next, z, zd, dt, f);
+        let shapes = lean.path.cross().get(k + 1).copied();
+        let next = update_one::<F>(&m, next, z, zd, dt, f, shapes);
         self.red_at = next.map(|_| j + 2);
         let Some(r) = next else { return };
         self.red = r;

@@ -534,7 +534,7 @@ impl Rk4 {
                     1 => {
                         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
                         let nx = has_next.then(|| ([view(3, 0)], [view(4, 0)]));
-                        update_one::<F>(&m, nx, z, zd, dt, f)
+                        update_one::<F>(&m, nx, z, zd, dt, f, None)
                     }
                     _ => {
                         let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
@@ -593,7 +593,9 @@ fn reduce_one<F: MulAdd>(m: &onepass::Modal<1>, z: &[Block], zd: &[Block]) -> on
     onepass::reduce::<F, 1>(m, z, zd)
 }
 
-/// [`onepass::update`] for one pantograph (its AVX2 form where `F` is fused).
+/// [`onepass::update`] for one pantograph (its AVX2 form where `F` is
+/// fused, which takes the next step's products of shapes alone, `shapes`,
+/// where the path has them).
 #[inline(always)]
 fn update_one<F: MulAdd>(
     m: &onepass::Modal<1>,
@@ -602,12 +604,14 @@ fn update_one<F: MulAdd>(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
+    shapes: Option<[f64; 3]>,
 ) -> Option<onepass::Reduction> {
     #[cfg(target_arch = "x86_64")]
     if F::FUSED {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { onepass::avx2::update(m, next, z, zd, h, f) };
+        return unsafe { onepass::avx2::update(m, next, z, zd, h, f, shapes) };
     }
+    let _ = shapes;
     onepass::update::<F, 1>(m, next, z, zd, h, f)
 }
 

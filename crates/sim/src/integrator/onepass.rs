@@ -342,10 +342,12 @@ pub(crate) mod avx2 {
             Sums([_mm256_setzero_pd(); 11])
         }
 
-        /// As `super::Sums::add` for one pantograph.
+        /// As `super::Sums::add` for one pantograph; without the three
+        /// products of shapes alone where `SHAPES` is false (they are the
+        /// path's: `crate::path::PathShapes::cross`).
         #[allow(clippy::too_many_arguments)]
         #[inline(always)]
-        unsafe fn add(
+        unsafe fn add<const SHAPES: bool>(
             &mut self,
             z: __m256d,
             zd: __m256d,
@@ -366,9 +368,11 @@ pub(crate) mod avx2 {
             s[5] = _mm256_fmadd_pd(pe, zd, s[5]);
             s[6] = _mm256_fmadd_pd(pe, a0, s[6]);
             s[7] = _mm256_fmadd_pd(pe, b0, s[7]);
-            s[8] = _mm256_fmadd_pd(pm, p1, s[8]);
-            s[9] = _mm256_fmadd_pd(pe, _mm256_mul_pd(c, p1), s[9]);
-            s[10] = _mm256_fmadd_pd(pe, pm, s[10]);
+            if SHAPES {
+                s[8] = _mm256_fmadd_pd(pm, p1, s[8]);
+                s[9] = _mm256_fmadd_pd(pe, _mm256_mul_pd(c, p1), s[9]);
+                s[10] = _mm256_fmadd_pd(pe, pm, s[10]);
+            }
         }
 
         /// # Safety
@@ -383,6 +387,22 @@ pub(crate) mod avx2 {
             (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
             (r.m_1[0][0], r.e_c1[0][0]) = hsum2(s[8], s[9]);
             (r.e_m[0][0], _) = hsum2(s[10], s[10]);
+            r
+        }
+
+        /// [`Sums::finish`] with the products of shapes alone given.
+        ///
+        /// # Safety
+        /// The processor must have AVX2.
+        #[inline(always)]
+        unsafe fn finish_with(&self, [m_1, e_c1, e_m]: [f64; 3]) -> Reduction {
+            let s = &self.0;
+            let mut r = Reduction::default();
+            (r.s1[0], r.m_z[0]) = hsum2(s[0], s[1]);
+            (r.m_zd[0], r.m_a[0]) = hsum2(s[2], s[3]);
+            (r.e_z[0], r.e_zd[0]) = hsum2(s[4], s[5]);
+            (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
+            (r.m_1[0][0], r.e_c1[0][0], r.e_m[0][0]) = (m_1, e_c1, e_m);
             r
         }
     }
@@ -406,13 +426,15 @@ pub(crate) mod avx2 {
         for b in 0..nb {
             let (zb, zdb, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&m.k[b]), ld(&c[b]));
             let a0 = free(ld(&q[b]), kb, cb, zb, zdb);
-            s.add(zb, zdb, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+            s.add::<true>(zb, zdb, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
         }
         // SAFETY: this function runs with AVX2.
         unsafe { s.finish() }
     }
 
-    /// [`super::update`] for one pantograph.
+    /// [`super::update`] for one pantograph; `shapes`: the next step's
+    /// products of shapes alone, if the path has them (else they are
+    /// summed here, to the same bits).
     ///
     /// # Safety
     /// The processor must have AVX2 and FMA.
@@ -424,6 +446,7 @@ pub(crate) mod avx2 {
         zd: &mut [Block],
         h: f64,
         f: &[[f64; 2]; 4],
+        shapes: Option<[f64; 3]>,
     ) -> Option<Reduction> {
         let nb = m.k.len();
         let (z, zd, k, c, q) = (
@@ -441,8 +464,6 @@ pub(crate) mod avx2 {
         let sp = _mm256_set1_pd;
         let (h2, hh, h6, hh6) = (sp(0.5 * h), sp(h), sp(h / 6.0), sp(h * h / 6.0));
         let (f1, f2, f3, f4) = (sp(f[0][0]), sp(f[1][0]), sp(f[2][0]), sp(f[3][0]));
-        let mut s = Sums::new();
-        let with_next = next.is_some();
         for b in 0..nb {
             let (zb, zdb, kb, cb, qb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]), ld(&q[b]));
             let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
@@ -465,12 +486,44 @@ pub(crate) mod avx2 {
                 _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
                 _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
             }
-            if with_next {
-                let a0 = free(qb, kb, cb, zn, zdn);
-                s.add(zn, zdn, a0, kb, cb, ve, ld(&nm[b]), ld(&ne[b]));
-            }
         }
-        // SAFETY: this function runs with AVX2.
-        with_next.then(|| unsafe { s.finish() })
+        next?;
+        // The next step's sums in a second pass over the new state (still
+        // in the L1 cache): apart, each loop's values fit the sixteen
+        // vector registers, where together they spilled eight sums to the
+        // stack in every block. The same operations in the same order.
+        let state = [&z[..], &zd[..], k, c, q, pe, nm, ne];
+        // SAFETY (both): this function runs with AVX2 and FMA.
+        Some(match shapes {
+            Some(given) => unsafe { next_sums::<false>(state).finish_with(given) },
+            None => unsafe { next_sums::<true>(state).finish() },
+        })
+    }
+
+    /// The next step's sums over the new state: `[z, ż, k, c, q, φ1, φm,
+    /// φe]` (the next step's shapes), with the products of shapes alone
+    /// where `SHAPES`.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn next_sums<const SHAPES: bool>([z, zd, k, c, q, p1, pm, pe]: [&[Block]; 8]) -> Sums {
+        let nb = z.len();
+        let (zd, k, c, q, p1, pm, pe) = (
+            &zd[..nb],
+            &k[..nb],
+            &c[..nb],
+            &q[..nb],
+            &p1[..nb],
+            &pm[..nb],
+            &pe[..nb],
+        );
+        let mut s = Sums::new();
+        for b in 0..nb {
+            let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
+            let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
+            s.add::<SHAPES>(zn, zdn, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        }
+        s
     }
 }
