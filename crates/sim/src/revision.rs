@@ -11,7 +11,7 @@
 //! then says which numbers moved (and `results/` is regenerated).
 
 /// The revision of the model's numbers (see the module docs).
-pub const MODEL_REVISION: u32 = 2;
+pub const MODEL_REVISION: u32 = 3;
 
 /// Every revision with the digest of its histories, oldest first; the last
 /// entry is the current model ([`MODEL_REVISION`]). Digests are those of
@@ -20,5 +20,10 @@ pub const MODEL_REVISION: u32 = 2;
 /// multiply–adds round differently: [`crate::arith`]). Revision 2: exact
 /// mode shapes along the path instead of interpolated ones, fused
 /// multiply–adds, one pass over the modes per step, faer's eigen-solver
-/// (issue 15).
-pub const MODEL_DIGESTS: &[(u32, u64)] = &[(1, 0xbb43_c968_9f66_7859), (2, 0x1800_a60d_1097_9776)];
+/// (issue 15). Revision 3: the pantograph's accelerations as net force
+/// times 1/m instead of net force / m (last-bit changes; issue 15).
+pub const MODEL_DIGESTS: &[(u32, u64)] = &[
+    (1, 0xbb43_c968_9f66_7859),
+    (2, 0x1800_a60d_1097_9776),
+    (3, 0x6fa7_04ed_28cc_4f01),
+];

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::error::SimError;
 use crate::integrator::dispatch;
-use crate::integrator::Rk4;
+use crate::integrator::{LeanStep, Rk4};
 use crate::metrics::{ContactMetrics, ContactMonitor};
 use crate::observe::{ContactSample, Observer};
 use crate::pantograph::Stop;
@@ -353,26 +353,28 @@ fn simulate_n<F: crate::arith::MulAdd>(
     let mut first = 0;
     if let Some(lean) = &lean {
         let (pant, off) = (&sys.pantographs[0], sys.pantograph_offset(0));
+        let mut st = LeanStep::default();
         for k in 0..steps - 1 {
             let t = k as f64 * dt;
-            let contact = rk4.begin_lean::<F>(lean, sys, k, &y, &stops, ns);
+            let contact = lean.begin::<F>(&mut st, sys, k, &y, &stops, ns);
             if let Some(s) = diverged(sys, &y, std::slice::from_ref(&contact), k, t, &mut reached) {
                 status = s;
                 break;
             }
             if let Some((y_cat, compression)) = contact {
                 let actuator = pant.actuator_force(&y[off..]);
-                let uplift = y_cat - rk4.rest(0);
+                let uplift = y_cat - st.rest();
                 monitors[0].observe(t, sys.position(0, t), uplift, compression, actuator);
             }
             reached = k;
-            rk4.complete_lean::<F>(lean, sys, k, &mut y, &mut stops, ns);
+            lean.complete::<F>(&mut st, sys, k, &mut y, &mut stops, ns);
             if let Some(s) = after_step(sys, &mut y, k, t, &mut reached) {
                 status = s;
                 break;
             }
             first = k + 1;
         }
+        lean.hand_over(&st, &mut rk4, first);
     }
     // (None left after a stop.)
     let first = if status == RunStatus::Completed {

@@ -19,8 +19,9 @@
 
 use std::sync::Arc;
 
+use super::onepass::Reduction;
 use super::stages::pantograph_rk;
-use super::{modal_view, reduce_one, update_one, Pass, Rk4};
+use super::{modal_view, reduce_one, update_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
 use crate::catenary::basis::LANES;
 use crate::contact;
@@ -39,9 +40,31 @@ pub(crate) struct Lean {
     rest: bool,
     /// Where the pantograph's states start in the state vector.
     off: usize,
+    /// Whether the pantograph is a plain two-mass one
+    /// ([`crate::Pantograph::derivatives_two_mass`]).
+    plain: bool,
 }
 
 impl Lean {
+    /// The pantograph's derivatives at its stage state `s` (`ns` states).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn derivatives(
+        &self,
+        pant: &crate::Pantograph,
+        s: &[f64],
+        force: f64,
+        stop: Stop,
+        out: &mut [f64],
+        ns: usize,
+    ) {
+        if self.plain {
+            pant.derivatives_two_mass(s, force, stop, out);
+        } else {
+            pant.derivatives_n(s, force, stop, out, (ns - 1) / 2);
+        }
+    }
+
     /// The static wire height at point `i` of a step's window (`pts`), m.
     #[inline(always)]
     fn stat(&self, pts: &[crate::catenary::basis::Block], i: usize) -> f64 {
@@ -76,74 +99,109 @@ impl Rk4 {
             nb: self.modal.len(),
             rest: sys.modes.has_static_profile(),
             off: sys.pantograph_offset(0),
+            plain: sys.pantographs[0].is_plain_two_mass(),
         })
     }
+}
 
-    /// [`Rk4::begin_n`] at the driver's step `k` (t = k·h) for `k` up to
-    /// `steps − 2` (so the path holds the next step's points), with `ns`
-    /// the pantograph's number of states: the pantograph's (wire
-    /// displacement, compression) at t, `None` off the catenary.
+/// What a lean step carries from its first half to its second and on to
+/// the next step: the pantograph's stages, the stage forces and the dot
+/// products over the modes. The driver keeps it as a local (so the
+/// compiler may keep it in registers) and hands it back to the
+/// integrator with [`Lean::hand_over`].
+#[derive(Clone, Copy)]
+pub(crate) struct LeanStep {
+    pant: PantScratch,
+    /// Stage s's contact force at `f[s][0]`, N.
+    f: [[f64; 2]; 4],
+    red: Reduction,
+    /// The static wire height at the step's start, m.
+    rest: f64,
+}
+
+impl Default for LeanStep {
+    fn default() -> Self {
+        LeanStep {
+            pant: PantScratch::default(),
+            f: [[0.0; 2]; 4],
+            red: Reduction::default(),
+            rest: 0.0,
+        }
+    }
+}
+
+impl LeanStep {
+    /// The static wire height at the last begun step's start (0 without a
+    /// pre-sag), m: [`Rk4::rest`].
     #[inline(always)]
-    pub(crate) fn begin_lean<F: MulAdd>(
-        &mut self,
-        lean: &Lean,
+    pub(crate) fn rest(&self) -> f64 {
+        self.rest
+    }
+}
+
+impl Lean {
+    /// [`Rk4::begin_n`] at the driver's step `k` (t = k·h) for `k` up to
+    /// `steps − 2` (so the path holds the next step's points), from step 0
+    /// on with the same `st`, and `ns` the pantograph's number of states:
+    /// the pantograph's (wire displacement, compression) at t, `None` off
+    /// the catenary.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn begin<F: MulAdd>(
+        &self,
+        st: &mut LeanStep,
         sys: &System,
         k: usize,
         y: &[f64],
         stops: &[Stop],
         ns: usize,
     ) -> Option<(f64, f64)> {
-        let (s, nb, j) = (lean.stride, lean.nb, 2 * k);
-        let pts = &lean.path.data()[j * s..(j + 5) * s];
-        if k == 0 || self.red_at != Some(j) {
+        let (s, nb, j) = (self.stride, self.nb, 2 * k);
+        let pts = &self.path.data()[j * s..(j + 5) * s];
+        if k == 0 {
             let (z, zd) = y[..2 * nb * LANES].split_at(nb * LANES);
             let (z, zd) = (z.as_chunks::<LANES>().0, zd.as_chunks::<LANES>().0);
             let view = |i: usize, _p: usize| &pts[i * s..][..nb];
-            self.red = reduce_one::<F>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd);
-            self.red_at = Some(j);
+            st.red = reduce_one::<F>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd);
         }
         let t = k as f64 * sys.time_step;
-        self.rest[0] = lean.wire(pts, 0, 0.0);
+        st.rest = self.wire(pts, 0, 0.0);
         let pant = &sys.pantographs[0];
-        let sc = &mut self.pants[0];
-        sc.stage[..ns].copy_from_slice(&y[lean.off..lean.off + ns]);
+        let sc = &mut st.pant;
+        sc.stage[..ns].copy_from_slice(&y[self.off..self.off + ns]);
         if !sys.under_catenary(sys.position(0, t)) {
-            self.contacts[0] = None;
-            self.force[0] = 0.0;
+            st.f[0][0] = 0.0;
             sc.deriv = [0.0; MAX_STATES];
             return None;
         }
-        let y_cat = lean.wire(pts, 0, self.red.start(0));
+        let y_cat = self.wire(pts, 0, st.red.start(0));
         let compression =
             contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
         let force = contact::contact_force(compression);
-        self.force[0] = force;
-        pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, (ns - 1) / 2);
-        self.contacts[0] = Some((y_cat, compression));
-        self.contacts[0]
+        st.f[0][0] = force;
+        self.derivatives(pant, &sc.stage, force, stops[0], &mut sc.deriv, ns);
+        Some((y_cat, compression))
     }
 
-    /// [`Rk4::complete_n`] for the step begun by [`Rk4::begin_lean`].
+    /// [`Rk4::complete_n`] for the step begun by [`Lean::begin`].
     #[inline(always)]
-    pub(crate) fn complete_lean<F: MulAdd>(
-        &mut self,
-        lean: &Lean,
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn complete<F: MulAdd>(
+        &self,
+        st: &mut LeanStep,
         sys: &System,
         k: usize,
         y: &mut [f64],
         stops: &mut [Stop],
         ns: usize,
     ) {
-        let (s, nb, j) = (lean.stride, lean.nb, 2 * k);
+        let (s, nb, j) = (self.stride, self.nb, 2 * k);
         let dt = sys.time_step;
-        let pts = &lean.path.data()[j * s..(j + 5) * s];
+        let pts = &self.path.data()[j * s..(j + 5) * s];
         let under = |i: usize| sys.under_catenary(sys.position(0, point_time(j + i, dt)));
         let (under_mid, under_end) = (under(1), under(2));
         let pant = &sys.pantographs[0];
-        let masses = (ns - 1) / 2;
-        let f = &mut self.stage_forces;
-        f[0][0] = self.force[0];
-        let (modal, pant_states) = y.split_at_mut(lean.off);
+        let (modal, pant_states) = y.split_at_mut(self.off);
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
         let steps = [
@@ -152,11 +210,12 @@ impl Rk4 {
             (Pass::Third, dt, 2, under_end),
         ];
         for (stage, (pass, a, point, under)) in steps.into_iter().enumerate() {
-            pantograph_rk(pass, a, sys, pant_states, &mut self.pants, 1, ns);
-            let sc = &mut self.pants[0];
+            let pants = std::slice::from_mut(&mut st.pant);
+            pantograph_rk(pass, a, sys, pant_states, pants, 1, ns);
+            let sc = &mut st.pant;
             let force = if under {
-                let modal = self.red.wire(0, stage + 1, dt, f, 1);
-                let y_cat = lean.wire(pts, point, modal);
+                let modal = st.red.wire(0, stage + 1, dt, &st.f, 1);
+                let y_cat = self.wire(pts, point, modal);
                 let compression = contact::compression(
                     pant.uplift_force,
                     pant.shoe_stiffness,
@@ -164,42 +223,42 @@ impl Rk4 {
                     y_cat,
                 );
                 let force = contact::contact_force(compression);
-                pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, masses);
+                self.derivatives(pant, &sc.stage, force, stops[0], &mut sc.deriv, ns);
                 force
             } else {
                 sc.deriv = [0.0; MAX_STATES];
                 0.0
             };
-            f[stage + 1][0] = force;
+            st.f[stage + 1][0] = force;
         }
-        self.force[0] = f[3][0];
-        pantograph_rk(
-            Pass::Last,
-            dt / 6.0,
-            sys,
-            pant_states,
-            &mut self.pants,
-            1,
-            ns,
-        );
+        let pants = std::slice::from_mut(&mut st.pant);
+        pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, 1, ns);
         let view = |i: usize, _p: usize| &pts[i * s..][..nb];
         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
         let next = Some(([view(3, 0)], [view(4, 0)]));
+        let shapes = self.path.cross().get(k + 1).copied();
         // With the next step's shapes given, the next step's sums come back.
-        let shapes = lean.path.cross().get(k + 1).copied();
-        let next = update_one::<F>(&m, next, z, zd, dt, f, shapes);
-        self.red_at = next.map(|_| j + 2);
-        let Some(r) = next else { return };
-        self.red = r;
+        let Some(r) = update_one::<F>(&m, next, z, zd, dt, &st.f, shapes) else {
+            return;
+        };
+        st.red = r;
         // The stops at the step's end (`update_stops` with the carried sums).
         if pant.stops.is_some() && under_end {
-            let off = lean.off;
-            let y_cat = lean.wire(pts, 2, r.start(0));
+            let off = self.off;
+            let y_cat = self.wire(pts, 2, r.start(0));
             let compression =
                 contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
             let force = contact::contact_force(compression);
             let e = off + pant.n_states();
             stops[0] = pant.update_stops(&mut y[off..e], force, stops[0]);
         }
+    }
+
+    /// Hands the run over to the general step at step `k` (the lean steps
+    /// took 0..k): the integrator gets the dot products `st` carries, as
+    /// the general step would have left them.
+    pub(crate) fn hand_over(&self, st: &LeanStep, rk4: &mut Rk4, k: usize) {
+        rk4.red = st.red;
+        rk4.red_at = (k > 0).then_some(2 * k);
     }
 }

@@ -49,6 +49,8 @@ use crate::system::System;
 
 mod lean;
 mod onepass;
+
+pub(crate) use lean::LeanStep;
 mod points;
 mod stages;
 

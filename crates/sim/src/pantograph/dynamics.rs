@@ -8,6 +8,7 @@
 //!           (actuator and series suspension on the bottom mass)
 //! m_1 ÿ_1 = (F_0 − F_c) + L_0
 //! m_j ÿ_j = L_j − L_{j−1}                                  (j > 1)
+//!           (ÿ_j: the net force times 1/m_j, stored once per pantograph)
 //! B_sf ẏ_s = K_sf (y_a − y_s)                              (a: the mass it holds)
 //! τ Ḟ_act = F_cmd − F_act,  F_cmd = −(Σ g_k x_k + g_F F_act)  (actuator lag only)
 //! ```
@@ -166,7 +167,7 @@ impl Pantograph {
         let force = self.net_forces(s, &l, act, head_external, n);
         for j in 0..n {
             out[2 * j] = s[2 * j + 1];
-            out[2 * j + 1] = force[j] / self.mass[j];
+            out[2 * j + 1] = force[j] * self.inv_mass[j];
         }
         if engaged != Stop::Free {
             let k = self.stops.map_or(0, |st| st.link);
@@ -187,6 +188,58 @@ impl Pantograph {
             let f = s[2 * n + 1];
             let command = self.feedback_n(s, n) - self.lag_gain * f;
             out[2 * n + 1] = (command - f) / self.lag;
+        }
+    }
+
+    /// Whether the pantograph is a plain two-mass one: no actuator lag,
+    /// and the actuator (if it is active) and the series suspension (if
+    /// any) on the frame. Then [`Pantograph::derivatives_two_mass`] may
+    /// stand for [`Pantograph::derivatives`].
+    pub(crate) fn is_plain_two_mass(&self) -> bool {
+        self.n == 2 && !self.has_lag() && !self.upper_attachments
+    }
+
+    /// [`Pantograph::derivatives`] for a plain two-mass pantograph
+    /// ([`Pantograph::is_plain_two_mass`]; the thesis's): the same
+    /// operations on the same values in the same order, less the tests of
+    /// what such a pantograph cannot have. The test
+    /// `lean_and_general_steps_agree_to_the_bit` compares whole runs.
+    #[inline(always)]
+    pub(crate) fn derivatives_two_mass(
+        &self,
+        s: &[f64],
+        contact_force: f64,
+        engaged: Stop,
+        out: &mut [f64],
+    ) {
+        let (Some(s), Some(out)) = (s.first_chunk::<5>(), out.first_chunk_mut::<5>()) else {
+            return self.derivatives_n(s, contact_force, engaged, out, 2);
+        };
+        let l0 = self.links[0].force_between(s[0] - s[2], s[1] - s[3]);
+        let act = if self.active {
+            self.feedback_n(s, 2)
+        } else {
+            0.0
+        };
+        // The series spring on the frame (K_sf = 0 without one).
+        let l1 = self.links[1].force_to_ground(act, s[2], s[3]) - self.series_k * (s[2] - s[4]);
+        let head_external = self.uplift_force - contact_force;
+        *out = [
+            s[1],
+            (head_external + l0) * self.inv_mass[0],
+            s[3],
+            (l1 - l0) * self.inv_mass[1],
+            if self.series.is_some() {
+                self.series_k * (s[2] - s[4]) / self.series_b
+            } else {
+                0.0
+            },
+        ];
+        if engaged != Stop::Free {
+            // A two-mass pantograph's stops are on its one inner link.
+            let a = (head_external + l1) / (self.mass[0] + self.mass[1]);
+            out[1] = a;
+            out[3] = a;
         }
     }
 

@@ -133,6 +133,10 @@ pub struct Pantograph {
     pub(crate) start_position: f64,
     n: usize,
     mass: [f64; MAX_MASSES],
+    /// 1/m of each mass, 1/kg (the right-hand side multiplies by it: a
+    /// division's latency sat on the step's critical path).
+    #[serde(skip)]
+    inv_mass: [f64; MAX_MASSES],
     links: [LinkElements; MAX_MASSES],
     actuator: usize,
     /// Feedback gains (zeros past 2n, and all zeros when passive).
@@ -330,6 +334,7 @@ impl Pantograph {
             start_position: spec.start_position,
             n,
             mass,
+            inv_mass: std::array::from_fn(|j| if j < n { 1.0 / mass[j] } else { 0.0 }),
             links: link_array,
             actuator,
             gains,
