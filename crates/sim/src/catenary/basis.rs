@@ -222,7 +222,16 @@ impl ContactBasis {
         let (mut s, mut c) = ([0.0; GROUP], [0.0; GROUP]);
         for m in 0..mt {
             if m == 0 {
-                (s, c) = (s1, c1);
+                // Element by element (volatile: never merged into one wide
+                // load): `sin_cos` stored these one at a time, and a wide
+                // load of narrow stores waits for them to reach the cache.
+                for p in 0..GROUP {
+                    // SAFETY: in bounds; reads of plain locals.
+                    unsafe {
+                        s[p] = std::ptr::read_volatile(&s1[p]);
+                        c[p] = std::ptr::read_volatile(&c1[p]);
+                    }
+                }
             } else if m % RESEED == 0 {
                 for p in 0..np {
                     (s[p], c[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
