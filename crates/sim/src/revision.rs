@@ -21,9 +21,11 @@ pub const MODEL_REVISION: u32 = 3;
 /// mode shapes along the path instead of interpolated ones, fused
 /// multiply–adds, one pass over the modes per step, faer's eigen-solver
 /// (issue 15). Revision 3: the pantograph's accelerations as net force
-/// times 1/m instead of net force / m (last-bit changes; issue 15).
+/// times 1/m instead of net force / m, and the series joint's rate as
+/// (K_sf / B_sf)·Δy instead of K_sf·Δy / B_sf (last-bit changes; issue
+/// 15); its digest also covers the ideal, active and three-mass systems.
 pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (1, 0xbb43_c968_9f66_7859),
     (2, 0x1800_a60d_1097_9776),
-    (3, 0x6fa7_04ed_28cc_4f01),
+    (3, 0xcc2b_536c_ca6a_fa41),
 ];

@@ -23,7 +23,8 @@ fn load(f: &str) -> SystemSpec {
 
 /// The systems of the golden digest: baseline and aluminium at three
 /// speeds, and two pantographs (one with stops) on a sagged catenary with
-/// M = 23.
+/// M = 23; from revision 3 also the ideal pantograph (series suspension,
+/// air-cylinder), the active one (feedback) and the three-mass one.
 fn cases() -> Vec<SystemSpec> {
     let mut cases = Vec::new();
     for f in ["baseline.json", "aluminium.json"] {
@@ -36,6 +37,9 @@ fn cases() -> Vec<SystemSpec> {
     cases.push(pancat_sim::reference::variants::two_pantographs_sagged(
         load("baseline.json"),
     ));
+    for f in ["ideal.json", "active.json", "three-mass.json"] {
+        cases.push(load(f));
+    }
     cases
 }
 

@@ -23,7 +23,7 @@ use super::onepass::Reduction;
 use super::stages::pantograph_rk;
 use super::{modal_view, reduce_one, update_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
-use crate::catenary::basis::LANES;
+use crate::catenary::basis::{Block, LANES};
 use crate::contact;
 use crate::pantograph::{Stop, MAX_STATES};
 use crate::path::{point_time, PathShapes};
@@ -67,13 +67,13 @@ impl Lean {
 
     /// The static wire height at point `i` of a step's window (`pts`), m.
     #[inline(always)]
-    fn stat(&self, pts: &[crate::catenary::basis::Block], i: usize) -> f64 {
+    fn stat(&self, pts: &[Block], i: usize) -> f64 {
         pts[i * self.stride + self.width - 1][0]
     }
 
     /// The wire height for a modal part `modal` at point `i` of `pts`.
     #[inline(always)]
-    fn wire(&self, pts: &[crate::catenary::basis::Block], i: usize, modal: f64) -> f64 {
+    fn wire(&self, pts: &[Block], i: usize, modal: f64) -> f64 {
         if self.rest {
             modal + self.stat(pts, i)
         } else {
@@ -204,33 +204,19 @@ impl Lean {
         let (modal, pant_states) = y.split_at_mut(self.off);
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
-        let steps = [
-            (Pass::First, 0.5 * dt, 1, under_mid),
-            (Pass::Second, 0.5 * dt, 1, under_mid),
-            (Pass::Third, dt, 2, under_end),
-        ];
-        for (stage, (pass, a, point, under)) in steps.into_iter().enumerate() {
-            let pants = std::slice::from_mut(&mut st.pant);
-            pantograph_rk(pass, a, sys, pant_states, pants, 1, ns);
-            let sc = &mut st.pant;
-            let force = if under {
-                let modal = st.red.wire(0, stage + 1, dt, &st.f, 1);
-                let y_cat = self.wire(pts, point, modal);
-                let compression = contact::compression(
-                    pant.uplift_force,
-                    pant.shoe_stiffness,
-                    sc.stage[0],
-                    y_cat,
-                );
-                let force = contact::contact_force(compression);
-                self.derivatives(pant, &sc.stage, force, stops[0], &mut sc.deriv, ns);
-                force
-            } else {
-                sc.deriv = [0.0; MAX_STATES];
-                0.0
-            };
-            st.f[stage + 1][0] = force;
-        }
+        // Written out stage by stage, so that each is compiled for its pass.
+        self.stage::<F>(st, sys, pant_states, stops, pts, Pass::First, ns, under_mid);
+        self.stage::<F>(
+            st,
+            sys,
+            pant_states,
+            stops,
+            pts,
+            Pass::Second,
+            ns,
+            under_mid,
+        );
+        self.stage::<F>(st, sys, pant_states, stops, pts, Pass::Third, ns, under_end);
         let pants = std::slice::from_mut(&mut st.pant);
         pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, 1, ns);
         let view = |i: usize, _p: usize| &pts[i * s..][..nb];
@@ -238,10 +224,10 @@ impl Lean {
         let next = Some(([view(3, 0)], [view(4, 0)]));
         let shapes = self.path.cross().get(k + 1).copied();
         // With the next step's shapes given, the next step's sums come back.
-        let Some(r) = update_one::<F>(&m, next, z, zd, dt, &st.f, shapes) else {
+        if !update_one::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red) {
             return;
-        };
-        st.red = r;
+        }
+        let r = &st.red;
         // The stops at the step's end (`update_stops` with the carried sums).
         if pant.stops.is_some() && under_end {
             let off = self.off;
@@ -252,6 +238,54 @@ impl Lean {
             let e = off + pant.n_states();
             stops[0] = pant.update_stops(&mut y[off..e], force, stops[0]);
         }
+    }
+
+    /// One of a step's stages 2 to 4, after `pass` (not the last): the
+    /// pantograph's RK4 sums and stage state, then its contact force and
+    /// derivatives there (`under`: whether it is under the catenary).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn stage<F: MulAdd>(
+        &self,
+        st: &mut LeanStep,
+        sys: &System,
+        pant_states: &mut [f64],
+        stops: &[Stop],
+        pts: &[Block],
+        pass: Pass,
+        ns: usize,
+        under: bool,
+    ) {
+        let dt = sys.time_step;
+        let (stage, a, point) = match pass {
+            Pass::First => (1, 0.5 * dt, 1),
+            Pass::Second => (2, 0.5 * dt, 1),
+            _ => (3, dt, 2),
+        };
+        pantograph_rk(
+            pass,
+            a,
+            sys,
+            pant_states,
+            std::slice::from_mut(&mut st.pant),
+            1,
+            ns,
+        );
+        let sc = &mut st.pant;
+        let force = if under {
+            let pant = &sys.pantographs[0];
+            let modal = st.red.wire(0, stage, dt, &st.f, 1);
+            let y_cat = self.wire(pts, point, modal);
+            let compression =
+                contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
+            let force = contact::contact_force(compression);
+            self.derivatives(pant, &sc.stage, force, stops[0], &mut sc.deriv, ns);
+            force
+        } else {
+            sc.deriv = [0.0; MAX_STATES];
+            0.0
+        };
+        st.f[stage][0] = force;
     }
 
     /// Hands the run over to the general step at step `k` (the lean steps

@@ -536,7 +536,8 @@ impl Rk4 {
                     1 => {
                         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
                         let nx = has_next.then(|| ([view(3, 0)], [view(4, 0)]));
-                        update_one::<F>(&m, nx, z, zd, dt, f, None)
+                        let mut r = onepass::Reduction::default();
+                        update_one::<F>(&m, nx, z, zd, dt, f, None, &mut r).then_some(r)
                     }
                     _ => {
                         let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
@@ -597,7 +598,8 @@ fn reduce_one<F: MulAdd>(m: &onepass::Modal<1>, z: &[Block], zd: &[Block]) -> on
 
 /// [`onepass::update`] for one pantograph (its AVX2 form where `F` is
 /// fused, which takes the next step's products of shapes alone, `shapes`,
-/// where the path has them).
+/// where the path has them), the next step's dot products into `out`;
+/// whether there were next shapes.
 #[inline(always)]
 fn update_one<F: MulAdd>(
     m: &onepass::Modal<1>,
@@ -607,14 +609,21 @@ fn update_one<F: MulAdd>(
     h: f64,
     f: &[[f64; 2]; 4],
     shapes: Option<[f64; 3]>,
-) -> Option<onepass::Reduction> {
+    out: &mut onepass::Reduction,
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     if F::FUSED {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { onepass::avx2::update(m, next, z, zd, h, f, shapes) };
+        return unsafe { onepass::avx2::update(m, next, z, zd, h, f, shapes, out) };
     }
     let _ = shapes;
-    onepass::update::<F, 1>(m, next, z, zd, h, f)
+    match onepass::update::<F, 1>(m, next, z, zd, h, f) {
+        Some(r) => {
+            *out = r;
+            true
+        }
+        None => false,
+    }
 }
 
 /// The modes' data of a one-pass step: `view(i, p)` gives pantograph `p`'s

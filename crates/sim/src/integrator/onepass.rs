@@ -432,9 +432,10 @@ pub(crate) mod avx2 {
         unsafe { s.finish() }
     }
 
-    /// [`super::update`] for one pantograph; `shapes`: the next step's
-    /// products of shapes alone, if the path has them (else they are
-    /// summed here, to the same bits).
+    /// [`super::update`] for one pantograph, the next step's dot products
+    /// into `out` (returns whether there were next shapes); `shapes`: the
+    /// next step's products of shapes alone, if the path has them (else
+    /// they are summed here, to the same bits).
     ///
     /// # Safety
     /// The processor must have AVX2 and FMA.
@@ -447,7 +448,8 @@ pub(crate) mod avx2 {
         h: f64,
         f: &[[f64; 2]; 4],
         shapes: Option<[f64; 3]>,
-    ) -> Option<Reduction> {
+        out: &mut Reduction,
+    ) -> bool {
         let nb = m.k.len();
         let (z, zd, k, c, q) = (
             &mut z[..nb],
@@ -487,17 +489,22 @@ pub(crate) mod avx2 {
                 _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
             }
         }
-        next?;
+        if next.is_none() {
+            return false;
+        }
         // The next step's sums in a second pass over the new state (still
         // in the L1 cache): apart, each loop's values fit the sixteen
         // vector registers, where together they spilled eight sums to the
         // stack in every block. The same operations in the same order.
         let state = [&z[..], &zd[..], k, c, q, pe, nm, ne];
+        // Written in place: a caller's wide copy of a returned value would
+        // wait for its narrow stores to reach the cache.
         // SAFETY (both): this function runs with AVX2 and FMA.
-        Some(match shapes {
+        *out = match shapes {
             Some(given) => unsafe { next_sums::<false>(state).finish_with(given) },
             None => unsafe { next_sums::<true>(state).finish() },
-        })
+        };
+        true
     }
 
     /// The next step's sums over the new state: `[z, ż, k, c, q, φ1, φm,

@@ -9,7 +9,8 @@
 //! m_1 ÿ_1 = (F_0 − F_c) + L_0
 //! m_j ÿ_j = L_j − L_{j−1}                                  (j > 1)
 //!           (ÿ_j: the net force times 1/m_j, stored once per pantograph)
-//! B_sf ẏ_s = K_sf (y_a − y_s)                              (a: the mass it holds)
+//! B_sf ẏ_s = K_sf (y_a − y_s)                              (a: the mass it holds;
+//!           ẏ_s as (K_sf / B_sf)(y_a − y_s), the rate stored once)
 //! τ Ḟ_act = F_cmd − F_act,  F_cmd = −(Σ g_k x_k + g_F F_act)  (actuator lag only)
 //! ```
 //!
@@ -178,7 +179,7 @@ impl Pantograph {
         }
         // Without a series suspension y_s stays 0 (no division spent on it).
         out[2 * n] = if self.series.is_some() {
-            self.series_k * (s[2 * self.series_mass] - s[2 * n]) / self.series_b
+            self.series_rate * (s[2 * self.series_mass] - s[2 * n])
         } else {
             0.0
         };
@@ -230,7 +231,7 @@ impl Pantograph {
             s[3],
             (l1 - l0) * self.inv_mass[1],
             if self.series.is_some() {
-                self.series_k * (s[2] - s[4]) / self.series_b
+                self.series_rate * (s[2] - s[4])
             } else {
                 0.0
             },

@@ -150,6 +150,10 @@ pub struct Pantograph {
     /// right-hand side always evaluates its term (see [`dynamics`]).
     series_k: f64,
     series_b: f64,
+    /// K_sf / B_sf, 1/s (0 without a series suspension): the joint's rate,
+    /// a product in the right-hand side instead of a division.
+    #[serde(skip)]
+    series_rate: f64,
     series_mass: usize,
     /// Whether the actuator or the series suspension acts on a mass other
     /// than the bottom one (then the right-hand side adds them there).
@@ -343,6 +347,7 @@ impl Pantograph {
             lag_gain,
             series_k,
             series_b,
+            series_rate: series_k / series_b,
             series_mass,
             upper_attachments: actuator != n - 1 || series_mass != n - 1,
         })
