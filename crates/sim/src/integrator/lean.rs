@@ -205,8 +205,8 @@ impl Lean {
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
         // Written out stage by stage, so that each is compiled for its pass.
-        self.stage::<F>(st, sys, pant_states, stops, pts, Pass::First, ns, under_mid);
-        self.stage::<F>(
+        self.stage(st, sys, pant_states, stops, pts, Pass::First, ns, under_mid);
+        self.stage(
             st,
             sys,
             pant_states,
@@ -216,7 +216,7 @@ impl Lean {
             ns,
             under_mid,
         );
-        self.stage::<F>(st, sys, pant_states, stops, pts, Pass::Third, ns, under_end);
+        self.stage(st, sys, pant_states, stops, pts, Pass::Third, ns, under_end);
         let pants = std::slice::from_mut(&mut st.pant);
         pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, 1, ns);
         let view = |i: usize, _p: usize| &pts[i * s..][..nb];
@@ -245,7 +245,7 @@ impl Lean {
     /// derivatives there (`under`: whether it is under the catenary).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn stage<F: MulAdd>(
+    fn stage(
         &self,
         st: &mut LeanStep,
         sys: &System,

@@ -601,6 +601,7 @@ fn reduce_one<F: MulAdd>(m: &onepass::Modal<1>, z: &[Block], zd: &[Block]) -> on
 /// where the path has them), the next step's dot products into `out`;
 /// whether there were next shapes.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn update_one<F: MulAdd>(
     m: &onepass::Modal<1>,
     next: onepass::NextShapes<1>,

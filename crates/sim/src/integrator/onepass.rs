@@ -440,6 +440,7 @@ pub(crate) mod avx2 {
     /// # Safety
     /// The processor must have AVX2 and FMA.
     #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) unsafe fn update(
         m: &Modal<1>,
         next: super::NextShapes<1>,
