@@ -40,31 +40,12 @@ pub(crate) struct Lean {
     rest: bool,
     /// Where the pantograph's states start in the state vector.
     off: usize,
-    /// Whether the pantograph is a plain two-mass one
-    /// ([`crate::Pantograph::derivatives_two_mass`]).
+    /// Whether the pantograph is a plain two-mass one: then its stages are
+    /// values ([`Lean::plain_stages`]).
     plain: bool,
 }
 
 impl Lean {
-    /// The pantograph's derivatives at its stage state `s` (`ns` states).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn derivatives(
-        &self,
-        pant: &crate::Pantograph,
-        s: &[f64],
-        force: f64,
-        stop: Stop,
-        out: &mut [f64],
-        ns: usize,
-    ) {
-        if self.plain {
-            pant.derivatives_two_mass(s, force, stop, out);
-        } else {
-            pant.derivatives_n(s, force, stop, out, (ns - 1) / 2);
-        }
-    }
-
     /// The static wire height at point `i` of a step's window (`pts`), m.
     #[inline(always)]
     fn stat(&self, pts: &[Block], i: usize) -> f64 {
@@ -104,6 +85,12 @@ impl Rk4 {
     }
 }
 
+/// `y + a·k`, element by element (the RK4 stage state).
+#[inline(always)]
+fn along(y: &[f64; 5], a: f64, k: &[f64; 5]) -> [f64; 5] {
+    std::array::from_fn(|j| y[j] + a * k[j])
+}
+
 /// What a lean step carries from its first half to its second and on to
 /// the next step: the pantograph's stages, the stage forces and the dot
 /// products over the modes. The driver keeps it as a local (so the
@@ -117,6 +104,8 @@ pub(crate) struct LeanStep {
     red: Reduction,
     /// The static wire height at the step's start, m.
     rest: f64,
+    /// Whether the pantograph is under the catenary at the step's start.
+    under: bool,
 }
 
 impl Default for LeanStep {
@@ -126,6 +115,7 @@ impl Default for LeanStep {
             f: [[0.0; 2]; 4],
             red: Reduction::default(),
             rest: 0.0,
+            under: false,
         }
     }
 }
@@ -169,7 +159,8 @@ impl Lean {
         let pant = &sys.pantographs[0];
         let sc = &mut st.pant;
         sc.stage[..ns].copy_from_slice(&y[self.off..self.off + ns]);
-        if !sys.under_catenary(sys.position(0, t)) {
+        st.under = sys.under_catenary(sys.position(0, t));
+        if !st.under {
             st.f[0][0] = 0.0;
             sc.deriv = [0.0; MAX_STATES];
             return None;
@@ -179,7 +170,10 @@ impl Lean {
             contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
         let force = contact::contact_force(compression);
         st.f[0][0] = force;
-        self.derivatives(pant, &sc.stage, force, stops[0], &mut sc.deriv, ns);
+        // (A plain pantograph's first stage is taken with the others.)
+        if !self.plain {
+            pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, (ns - 1) / 2);
+        }
         Some((y_cat, compression))
     }
 
@@ -204,21 +198,28 @@ impl Lean {
         let (modal, pant_states) = y.split_at_mut(self.off);
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
-        // Written out stage by stage, so that each is compiled for its pass.
-        self.stage(st, sys, pant_states, stops, pts, Pass::First, ns, under_mid);
-        self.stage(
-            st,
-            sys,
-            pant_states,
-            stops,
-            pts,
-            Pass::Second,
-            ns,
-            under_mid,
-        );
-        self.stage(st, sys, pant_states, stops, pts, Pass::Third, ns, under_end);
-        let pants = std::slice::from_mut(&mut st.pant);
-        pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, 1, ns);
+        match pant_states.first_chunk_mut::<5>() {
+            Some(y) if self.plain => {
+                self.plain_stages(st, sys, y, stops[0], pts, under_mid, under_end)
+            }
+            _ => {
+                // Written out stage by stage, so that each is compiled for its pass.
+                self.stage(st, sys, pant_states, stops, pts, Pass::First, ns, under_mid);
+                self.stage(
+                    st,
+                    sys,
+                    pant_states,
+                    stops,
+                    pts,
+                    Pass::Second,
+                    ns,
+                    under_mid,
+                );
+                self.stage(st, sys, pant_states, stops, pts, Pass::Third, ns, under_end);
+                let pants = std::slice::from_mut(&mut st.pant);
+                pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, 1, ns);
+            }
+        }
         let view = |i: usize, _p: usize| &pts[i * s..][..nb];
         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
         let next = Some(([view(3, 0)], [view(4, 0)]));
@@ -238,6 +239,85 @@ impl Lean {
             let e = off + pant.n_states();
             stops[0] = pant.update_stops(&mut y[off..e], force, stops[0]);
         }
+    }
+
+    /// A plain two-mass pantograph's four stages and its update of `y`
+    /// (its states at the step's start), with the stages as values: what
+    /// `pantograph_rk` and the stages do, in the same order, without the
+    /// round trips through memory (a wide load of values just stored one
+    /// by one waits for them to reach the cache).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn plain_stages(
+        &self,
+        st: &mut LeanStep,
+        sys: &System,
+        y: &mut [f64; 5],
+        stop: Stop,
+        pts: &[Block],
+        under_mid: bool,
+        under_end: bool,
+    ) {
+        let dt = sys.time_step;
+        let pant = &sys.pantographs[0];
+        let y0 = *y;
+        let k1 = if st.under {
+            pant.two_mass_rates(&y0, st.f[0][0], stop)
+        } else {
+            [0.0; 5]
+        };
+        let k2 = self.plain_stage(
+            st,
+            pant,
+            stop,
+            pts,
+            1,
+            under_mid,
+            &along(&y0, 0.5 * dt, &k1),
+            dt,
+        );
+        let k3 = self.plain_stage(
+            st,
+            pant,
+            stop,
+            pts,
+            2,
+            under_mid,
+            &along(&y0, 0.5 * dt, &k2),
+            dt,
+        );
+        let sum: [f64; 5] = std::array::from_fn(|j| k1[j] + 2.0 * (k2[j] + k3[j]));
+        let k4 = self.plain_stage(st, pant, stop, pts, 3, under_end, &along(&y0, dt, &k3), dt);
+        let a = dt / 6.0;
+        *y = std::array::from_fn(|j| y0[j] + a * (sum[j] + k4[j]));
+    }
+
+    /// A plain pantograph's stage `stage` (1..=3) at its state `x`: the
+    /// contact force (into `st`) and the derivatives.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn plain_stage(
+        &self,
+        st: &mut LeanStep,
+        pant: &crate::Pantograph,
+        stop: Stop,
+        pts: &[Block],
+        stage: usize,
+        under: bool,
+        x: &[f64; 5],
+        dt: f64,
+    ) -> [f64; 5] {
+        if !under {
+            st.f[stage][0] = 0.0;
+            return [0.0; 5];
+        }
+        let point = if stage == 3 { 2 } else { 1 };
+        let modal = st.red.wire(0, stage, dt, &st.f, 1);
+        let y_cat = self.wire(pts, point, modal);
+        let compression = contact::compression(pant.uplift_force, pant.shoe_stiffness, x[0], y_cat);
+        let force = contact::contact_force(compression);
+        st.f[stage][0] = force;
+        pant.two_mass_rates(x, force, stop)
     }
 
     /// One of a step's stages 2 to 4, after `pass` (not the last): the
@@ -279,7 +359,7 @@ impl Lean {
             let compression =
                 contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
             let force = contact::contact_force(compression);
-            self.derivatives(pant, &sc.stage, force, stops[0], &mut sc.deriv, ns);
+            pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, (ns - 1) / 2);
             force
         } else {
             sc.deriv = [0.0; MAX_STATES];

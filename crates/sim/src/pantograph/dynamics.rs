@@ -201,21 +201,17 @@ impl Pantograph {
     }
 
     /// [`Pantograph::derivatives`] for a plain two-mass pantograph
-    /// ([`Pantograph::is_plain_two_mass`]; the thesis's): the same
-    /// operations on the same values in the same order, less the tests of
-    /// what such a pantograph cannot have. The test
-    /// `lean_and_general_steps_agree_to_the_bit` compares whole runs.
+    /// ([`Pantograph::is_plain_two_mass`]; the thesis's) at the state `s`,
+    /// as a value: the same operations on the same values in the same
+    /// order, less the tests of what such a pantograph cannot have. The
+    /// test `lean_and_general_steps_agree_to_the_bit` compares whole runs.
     #[inline(always)]
-    pub(crate) fn derivatives_two_mass(
+    pub(crate) fn two_mass_rates(
         &self,
-        s: &[f64],
+        s: &[f64; 5],
         contact_force: f64,
         engaged: Stop,
-        out: &mut [f64],
-    ) {
-        let (Some(s), Some(out)) = (s.first_chunk::<5>(), out.first_chunk_mut::<5>()) else {
-            return self.derivatives_n(s, contact_force, engaged, out, 2);
-        };
+    ) -> [f64; 5] {
         let l0 = self.links[0].force_between(s[0] - s[2], s[1] - s[3]);
         let act = if self.active {
             self.feedback_n(s, 2)
@@ -225,7 +221,7 @@ impl Pantograph {
         // The series spring on the frame (K_sf = 0 without one).
         let l1 = self.links[1].force_to_ground(act, s[2], s[3]) - self.series_k * (s[2] - s[4]);
         let head_external = self.uplift_force - contact_force;
-        *out = [
+        let mut out = [
             s[1],
             (head_external + l0) * self.inv_mass[0],
             s[3],
@@ -242,6 +238,7 @@ impl Pantograph {
             out[1] = a;
             out[3] = a;
         }
+        out
     }
 
     /// Applies the stop logic at a step boundary (Appendix B): when the
