@@ -340,16 +340,12 @@ fn simulate_n<F: crate::arith::MulAdd>(
     let n = sys.n_modes();
     let mut status = RunStatus::Completed;
     let mut reached = 0;
-    // One pantograph and nothing recorded but its metrics (a search's
-    // runs): the lean steps (`integrator/lean.rs`, the same bits) up to
+    // One pantograph and nothing recorded but its metrics and statistics
+    // (a search's runs): the lean steps (`integrator/lean.rs`, the same bits) up to
     // the last step, which the general loop takes with the last sample.
-    let lean = (ns != 0
-        && observers.is_empty()
-        && history.is_none()
-        && snapshot_steps.is_empty()
-        && recorder.is_none())
-    .then(|| rk4.lean(sys))
-    .flatten();
+    let lean = (ns != 0 && observers.is_empty() && history.is_none() && snapshot_steps.is_empty())
+        .then(|| rk4.lean(sys))
+        .flatten();
     let mut first = 0;
     if let Some(lean) = &lean {
         let (pant, off) = (&sys.pantographs[0], sys.pantograph_offset(0));
@@ -364,7 +360,14 @@ fn simulate_n<F: crate::arith::MulAdd>(
             if let Some((y_cat, compression)) = contact {
                 let actuator = pant.actuator_force(&y[off..]);
                 let uplift = y_cat - st.rest();
-                monitors[0].observe(t, sys.position(0, t), uplift, compression, actuator);
+                let x = sys.position(0, t);
+                monitors[0].observe(t, x, uplift, compression, actuator);
+                if let Some(r) = recorder.as_mut() {
+                    r.observe(0, t, x, compression);
+                }
+            }
+            if let Some(r) = recorder.as_mut() {
+                r.observe_supports(t, &y[..n]);
             }
             reached = k;
             lean.complete::<F>(&mut st, sys, k, &mut y, &mut stops, ns);

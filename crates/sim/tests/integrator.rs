@@ -159,9 +159,9 @@ fn report_json(sys: &System, opts: &pancat_sim::RunOptions) -> String {
     serde_json::to_string(&pancat_sim::simulate(sys, opts).unwrap()).unwrap()
 }
 
-/// The driver's lean steps (one pantograph, only metrics recorded:
-/// `integrator/lean.rs`) give what the general step gives (taken when a
-/// history is recorded) to the bit, in every branch the lean step has:
+/// The driver's lean steps (one pantograph, only metrics and statistics
+/// recorded: `integrator/lean.rs`) give what the general step gives (taken
+/// when a history is recorded) to the bit, with and without the statistics, in every branch the lean step has:
 /// losses of contact, stops engaging, a pre-sag, a pantograph arriving late
 /// or leaving early, feedback, an air-cylinder suspension, a series
 /// suspension, a three-mass chain, and a run that diverges.
@@ -214,10 +214,28 @@ fn lean_and_general_steps_agree_to_the_bit() {
     }
     cases.push(("diverging".into(), diverging));
     let mut statuses = Vec::new();
+    let (with_stats, general_stats) = (
+        pancat_sim::RunOptions {
+            statistics: true,
+            ..lean.clone()
+        },
+        pancat_sim::RunOptions {
+            statistics: true,
+            ..general.clone()
+        },
+    );
     for (name, spec) in &cases {
         let sys = System::from_spec(spec).unwrap();
         let (a, b) = (report_json(&sys, &lean), report_json(&sys, &general));
         assert_eq!(a, b, "{name}: the lean and general runs differ");
+        let (c, d) = (
+            report_json(&sys, &with_stats),
+            report_json(&sys, &general_stats),
+        );
+        assert_eq!(
+            c, d,
+            "{name}: with statistics, the lean and general runs differ"
+        );
         statuses.push(serde_json::from_str::<serde_json::Value>(&a).unwrap()["status"].clone());
     }
     assert!(
