@@ -17,6 +17,10 @@ use crate::statistics::StatisticsRecorder;
 use crate::system::System;
 use crate::trace::{History, Sample, Snapshot, LOWER_MASSES};
 
+mod checks;
+
+use checks::{after_step, diverged};
+
 /// What to record besides the metrics.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -149,90 +153,6 @@ fn window(sys: &System, p: usize) -> (f64, f64) {
     let from = entry + sys.window.0;
     let to = sys.window.1.map_or(exit, |e| (entry + e).min(exit));
     (from, to)
-}
-
-/// The status of a run whose sample at step `k` (time `t`, s) has a
-/// contact force or wire displacement past any representable physics
-/// ([`DIVERGENCE_LIMIT`]): the run has diverged, and stops before the
-/// sample spoils the metrics (their sums of squares must stay finite).
-/// `reached` becomes `k` where the state itself is non-finite (as if found
-/// at the end of the step that made it).
-#[inline(always)]
-fn diverged(
-    sys: &System,
-    y: &[f64],
-    contacts: &[Option<(f64, f64)>],
-    k: usize,
-    t: f64,
-    reached: &mut usize,
-) -> Option<RunStatus> {
-    let p = contacts.iter().position(|c| {
-        c.is_some_and(|(y, f)| !(f.abs() <= DIVERGENCE_LIMIT && y.abs() <= DIVERGENCE_LIMIT))
-    })?;
-    let quantity = match y.iter().position(|v| !v.is_finite()) {
-        Some(i) => {
-            *reached = k;
-            non_finite_name(sys, i)
-        }
-        None => format!("pantographs[{p}].contact_force (diverged past {DIVERGENCE_LIMIT:e})"),
-    };
-    Some(RunStatus::NonFinite { time: t, quantity })
-}
-
-/// After step `k` (from `t`): the outputs (the next step's contacts) are
-/// checked at the next step's start; the whole state every
-/// [`FLUSH_EVERY`] steps and at the end (a non-finite value the contacts
-/// do not see yet: a mode without amplitude at the pantographs, a
-/// pantograph off the catenary), with the flush of decayed values. The
-/// status if the state is non-finite (`reached` then becomes `k + 1`).
-#[inline(always)]
-fn after_step(
-    sys: &System,
-    y: &mut [f64],
-    k: usize,
-    t: f64,
-    reached: &mut usize,
-) -> Option<RunStatus> {
-    if k % FLUSH_EVERY == FLUSH_EVERY - 1 || k + 1 == sys.steps {
-        if !all_finite(y) {
-            let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            *reached = k + 1;
-            return Some(RunStatus::NonFinite {
-                time: t + sys.time_step,
-                quantity: non_finite_name(sys, i),
-            });
-        }
-        if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
-            flush_decayed(y);
-        }
-    }
-    None
-}
-
-fn non_finite_name(sys: &System, i: usize) -> String {
-    let n = sys.padded_modes();
-    if i < n {
-        format!("modal displacement z_{}", i + 1)
-    } else if i < 2 * n {
-        format!("modal velocity of mode {}", i - n + 1)
-    } else {
-        let p = (0..sys.pantographs.len())
-            .rfind(|&p| sys.pantograph_offset(p) <= i)
-            .unwrap_or(0);
-        let k = i - sys.pantograph_offset(p);
-        let pant = &sys.pantographs[p];
-        let names = pant.mass_names();
-        let what = if k == 2 * pant.n_masses() {
-            "series joint y_s".to_string()
-        } else if k == 2 * pant.n_masses() + 1 {
-            "lagged actuator force f_act".to_string()
-        } else if k.is_multiple_of(2) {
-            format!("y_{}", names[k / 2].replace(' ', "_"))
-        } else {
-            format!("{} velocity", names[k / 2])
-        };
-        format!("pantographs[{p}].{what}")
-    }
 }
 
 /// Runs `sys` with the recording options `opts`.

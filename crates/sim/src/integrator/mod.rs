@@ -21,6 +21,18 @@
 //! displacements. Either way a step is O(N) per pantograph, with a fixed
 //! cost for the pantographs' stages.
 //!
+//! The driver's own steps for one pantograph (`integrator/lean.rs`: the
+//! thesis's systems, every search over them) are the one-pass step with
+//! what is fixed for the run looked up once, a plain two-mass
+//! pantograph's stages kept as values, and the products of shapes alone
+//! taken from the path ([`crate::path`]): the same operations in the
+//! same order, so the same bits as the step here (the test
+//! `lean_and_general_steps_agree_to_the_bit`). What decides a step's
+//! speed there is less its instruction count than its chain of
+//! dependent operations (contact force → acceleration → next stage), so
+//! it avoids divisions on that chain (the pantograph multiplies by 1/m)
+//! and round trips through memory.
+//!
 //! The mode shapes at the stages' positions are not interpolated: they are
 //! the sine series evaluated exactly at the points of the run's path,
 //! before the run or a chunk at a time as it proceeds ([`crate::path`]). A
@@ -54,6 +66,7 @@ pub(crate) use lean::LeanStep;
 mod points;
 mod stages;
 
+use onepass::{modal_view, reduce_one, update_one};
 use points::{dropper_stage, slack_droppers, Shapes, StagePoint};
 
 use stages::{local_states, pantograph_rk, pantograph_stage, stage, update_stops, StageArgs};
@@ -582,67 +595,5 @@ impl Rk4 {
             }
         }
         update_stops::<F>(sys, y, stops, &shapes[2], end_wire.as_ref(), n_p);
-    }
-}
-
-/// [`onepass::reduce`] for one pantograph (its AVX2 form where `F` is fused).
-#[inline(always)]
-fn reduce_one<F: MulAdd>(m: &onepass::Modal<1>, z: &[Block], zd: &[Block]) -> onepass::Reduction {
-    #[cfg(target_arch = "x86_64")]
-    if F::FUSED {
-        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { onepass::avx2::reduce(m, z, zd) };
-    }
-    onepass::reduce::<F, 1>(m, z, zd)
-}
-
-/// [`onepass::update`] for one pantograph (its AVX2 form where `F` is
-/// fused, which takes the next step's products of shapes alone, `shapes`,
-/// where the path has them), the next step's dot products into `out`;
-/// whether there were next shapes.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn update_one<F: MulAdd>(
-    m: &onepass::Modal<1>,
-    next: onepass::NextShapes<1>,
-    z: &mut [Block],
-    zd: &mut [Block],
-    h: f64,
-    f: &[[f64; 2]; 4],
-    shapes: Option<[f64; 3]>,
-    out: &mut onepass::Reduction,
-) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if F::FUSED {
-        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { onepass::avx2::update(m, next, z, zd, h, f, shapes, out) };
-    }
-    let _ = shapes;
-    match onepass::update::<F, 1>(m, next, z, zd, h, f) {
-        Some(r) => {
-            *out = r;
-            true
-        }
-        None => false,
-    }
-}
-
-/// The modes' data of a one-pass step: `view(i, p)` gives pantograph `p`'s
-/// shapes at path point i of the step; `points` are the step's start,
-/// middle and end.
-#[inline(always)]
-fn modal_view<'a, const NP: usize>(
-    sys: &'a System,
-    nb: usize,
-    view: impl Fn(usize, usize) -> &'a [Block],
-    points: [usize; 3],
-) -> onepass::Modal<'a, NP> {
-    onepass::Modal {
-        k: &sys.stiffness[..nb],
-        c: &sys.damping[..nb],
-        q: &sys.sag_force[..nb],
-        p1: std::array::from_fn(|p| view(points[0], p)),
-        pm: std::array::from_fn(|p| view(points[1], p)),
-        pe: std::array::from_fn(|p| view(points[2], p)),
     }
 }

@@ -29,6 +29,7 @@
 
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
+use crate::system::System;
 
 /// The dot products over the modes at a step's start that give every
 /// stage's wire displacement at each of up to two pantographs (see the
@@ -299,6 +300,68 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
 #[inline(always)]
 fn add(a: Block, b: Block) -> Block {
     std::array::from_fn(|l| a[l] + b[l])
+}
+
+/// [`reduce`] for one pantograph (its AVX2 form where `F` is fused).
+#[inline(always)]
+pub(super) fn reduce_one<F: MulAdd>(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reduction {
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+        return unsafe { avx2::reduce(m, z, zd) };
+    }
+    reduce::<F, 1>(m, z, zd)
+}
+
+/// [`update`] for one pantograph (its AVX2 form where `F` is
+/// fused, which takes the next step's products of shapes alone, `shapes`,
+/// where the path has them), the next step's dot products into `out`;
+/// whether there were next shapes.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn update_one<F: MulAdd>(
+    m: &Modal<1>,
+    next: NextShapes<1>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    h: f64,
+    f: &[[f64; 2]; 4],
+    shapes: Option<[f64; 3]>,
+    out: &mut Reduction,
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+        return unsafe { avx2::update(m, next, z, zd, h, f, shapes, out) };
+    }
+    let _ = shapes;
+    match update::<F, 1>(m, next, z, zd, h, f) {
+        Some(r) => {
+            *out = r;
+            true
+        }
+        None => false,
+    }
+}
+
+/// The modes' data of a one-pass step: `view(i, p)` gives pantograph `p`'s
+/// shapes at path point i of the step; `points` are the step's start,
+/// middle and end.
+#[inline(always)]
+pub(super) fn modal_view<'a, const NP: usize>(
+    sys: &'a System,
+    nb: usize,
+    view: impl Fn(usize, usize) -> &'a [Block],
+    points: [usize; 3],
+) -> Modal<'a, NP> {
+    Modal {
+        k: &sys.stiffness[..nb],
+        c: &sys.damping[..nb],
+        q: &sys.sag_force[..nb],
+        p1: std::array::from_fn(|p| view(points[0], p)),
+        pm: std::array::from_fn(|p| view(points[1], p)),
+        pe: std::array::from_fn(|p| view(points[2], p)),
+    }
 }
 
 /// The one-pass step for one pantograph with fused multiply–adds, written
