@@ -208,6 +208,35 @@ fn lean_and_general_steps_agree_to_the_bit() {
     let mut early = late.clone();
     early.pantographs[0].start_position = 60.0;
     cases.push(("leaving early".into(), early));
+    // A plain two-mass pantograph with every element it may have, its
+    // stops engaging (the stop branch of the stages as values).
+    let mut all = common::system("baseline");
+    all.speed_kmh = 185.0;
+    let p = &mut all.pantographs[0];
+    p.head_one_way_damping = 40.0;
+    p.frame_one_way_damping = 60.0;
+    p.frame_stiffness = 500.0;
+    p.stops = Some(StopsSpec {
+        lower: -0.004,
+        upper: 0.004,
+        ..Default::default()
+    });
+    p.series_suspension = Some(SeriesSuspensionSpec {
+        stiffness: 800.0,
+        damping: 120.0,
+        ..Default::default()
+    });
+    p.feedback = Some(pancat_sim::spec::FeedbackSpec {
+        c1: -2000.0,
+        c2: 50.0,
+        c3: 2000.0,
+        c4: 300.0,
+        ..Default::default()
+    });
+    cases.push(("all elements, stops engaging".into(), all.clone()));
+    all.pantographs[0].series_suspension = None;
+    all.pantographs[0].feedback = None;
+    cases.push(("stops engaging".into(), all));
     let mut diverging = common::system("active");
     if let Some(fb) = diverging.pantographs[0].feedback.as_mut() {
         (fb.c1, fb.c2, fb.c3, fb.c4) = (-40.0 * fb.c1, 5e3, -40.0 * fb.c3, 5e3);
