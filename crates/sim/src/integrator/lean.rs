@@ -19,9 +19,10 @@
 
 use std::sync::Arc;
 
+use super::onepass::update_one_inline;
 use super::onepass::Reduction;
 use super::stages::pantograph_rk;
-use super::{modal_view, reduce_one, update_one, PantScratch, Pass, Rk4};
+use super::{modal_view, reduce_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::contact;
@@ -225,7 +226,7 @@ impl Lean {
         let next = Some(([view(3, 0)], [view(4, 0)]));
         let shapes = self.path.cross().get(k + 1).copied();
         // With the next step's shapes given, the next step's sums come back.
-        if !update_one::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red) {
+        if !update_one_inline::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red) {
             return;
         }
         let r = &st.red;
