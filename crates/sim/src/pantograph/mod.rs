@@ -353,60 +353,6 @@ impl Pantograph {
         })
     }
 
-    /// Number of masses n.
-    pub fn n_masses(&self) -> usize {
-        self.n
-    }
-
-    /// Number of states, 2n + 1 (the last is the series joint y_s), and
-    /// one more, the actuator force, with an actuator lag.
-    pub fn n_states(&self) -> usize {
-        2 * self.n + 1 + usize::from(self.has_lag())
-    }
-
-    /// The actuator lag τ, s (0: none).
-    pub fn actuator_lag(&self) -> f64 {
-        self.lag
-    }
-
-    /// The gain on the lagged actuator force (dimensionless; 0 without a lag).
-    pub fn lag_gain(&self) -> f64 {
-        self.lag_gain
-    }
-
-    /// Whether the actuator force is a lagged state (τ > 0).
-    #[inline(always)]
-    pub fn has_lag(&self) -> bool {
-        self.lag > 0.0
-    }
-
-    /// The masses, head first, kg.
-    pub fn masses(&self) -> &[f64] {
-        &self.mass[..self.n]
-    }
-
-    /// The links: link i joins mass i to mass i + 1, the last joins the
-    /// bottom mass to the ground.
-    pub fn links(&self) -> &[LinkElements] {
-        &self.links[..self.n]
-    }
-
-    /// The mass the actuator acts on.
-    pub fn actuator_mass(&self) -> usize {
-        self.actuator
-    }
-
-    /// The feedback gains (2n: displacement and velocity of each mass,
-    /// head first; N/m, N·s/m), or `None` when passive.
-    pub fn gains(&self) -> Option<&[f64]> {
-        self.active.then(|| &self.gains[..2 * self.n])
-    }
-
-    /// Head mass, kg.
-    pub fn head_mass(&self) -> f64 {
-        self.mass[0]
-    }
-
     /// Names of the masses: `head`, `frame` (two-mass form) or `head`,
     /// `mass 2`, ... (lumped).
     pub fn mass_names(&self) -> Vec<String> {
