@@ -382,7 +382,7 @@ fn column<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Blo
     }
 }
 
-/// [`column`] with fused multiply–adds written as AVX2 intrinsics (the
+/// [`column()`] with fused multiply–adds written as AVX2 intrinsics (the
 /// compiler's own vectorisation of the loop shuffles lanes): the same
 /// operations in the same order, so the same bits.
 ///

@@ -6,16 +6,25 @@
 //! happen on the run's own grid (a step off it, a second pantograph, a
 //! path held a chunk at a time).
 //!
-//! [`Rk4::begin_lean`] and [`Rk4::complete_lean`] are [`Rk4::begin_n`] and
+//! [`Lean::begin`] and [`Lean::complete`] are [`Rk4::begin_n`] and
 //! [`Rk4::complete_n`] for that case: the same operations in the same
 //! order, so the same bits (the test `lean_and_general_steps_agree_to_the_bit`
-//! in `tests/integrator.rs` compares whole runs), and they leave the
-//! integrator as those would, so the general step can take over at any
-//! step. A new kind of element that the pantograph's stage or the modal
-//! pass must see belongs in the functions both call
-//! ([`crate::Pantograph::derivatives`], [`super::onepass`]); one that
-//! changes what a step does at a point (like slack droppers) must make
-//! [`Rk4::lean`] refuse the system.
+//! in `tests/integrator.rs` compares whole runs). What a step carries to
+//! the next is a [`LeanStep`], a local of the driver's loop (so the
+//! compiler may keep it in registers); [`Lean::hand_over`] gives it back
+//! to the integrator, as the general step would have left it, so that the
+//! general step can take over at any step. A plain two-mass pantograph's
+//! stages are values ([`Lean::plain_stages`], with
+//! [`crate::Pantograph::two_mass_rates`]); any other pantograph's go
+//! through [`crate::Pantograph::derivatives`] as in the general step.
+//!
+//! A new kind of element that the pantograph's stages or the modal pass
+//! must see belongs in the functions both steps call
+//! ([`crate::Pantograph::derivatives`] and, for the plain two-mass form,
+//! [`crate::Pantograph::two_mass_rates`] — or make
+//! [`crate::Pantograph::is_plain_two_mass`] refuse a pantograph that has
+//! it — and [`super::onepass`]); one that changes what a step does at a
+//! point (like slack droppers) must make [`Rk4::lean`] refuse the system.
 
 use std::sync::Arc;
 

@@ -162,7 +162,7 @@ pub(super) fn pantograph_stage(
 }
 
 /// Where pantograph `p`'s states start among the pantographs' states, and
-/// how many it has (`ns`: see [`Rk4::begin_n`]).
+/// how many it has (`ns`: see [`super::Rk4::begin_n`]).
 #[inline(always)]
 pub(super) fn local_states(sys: &System, p: usize, ns: usize) -> (usize, usize) {
     if ns != 0 {

@@ -194,7 +194,7 @@ impl Pantograph {
 
     /// Whether the pantograph is a plain two-mass one: no actuator lag,
     /// and the actuator (if it is active) and the series suspension (if
-    /// any) on the frame. Then [`Pantograph::derivatives_two_mass`] may
+    /// any) on the frame. Then [`Pantograph::two_mass_rates`] may
     /// stand for [`Pantograph::derivatives`].
     pub(crate) fn is_plain_two_mass(&self) -> bool {
         self.n == 2 && !self.has_lag() && !self.upper_attachments
