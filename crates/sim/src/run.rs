@@ -260,37 +260,41 @@ fn simulate_n<F: crate::arith::MulAdd>(
     let n = sys.n_modes();
     let mut status = RunStatus::Completed;
     let mut reached = 0;
-    // One pantograph and nothing recorded but its metrics and statistics
-    // (a search's runs): the lean steps (`integrator/lean.rs`, the same bits) up to
+    // One or two pantographs and nothing recorded but their metrics and
+    // statistics (a search's runs): the lean steps (`integrator/lean.rs`, the same bits) up to
     // the last step, which the general loop takes with the last sample.
     let lean = (ns != 0 && observers.is_empty() && history.is_none() && snapshot_steps.is_empty())
         .then(|| rk4.lean(sys))
         .flatten();
     let mut first = 0;
     if let Some(lean) = &lean {
-        let (pant, off) = (&sys.pantographs[0], sys.pantograph_offset(0));
         let mut st = LeanStep::default();
+        let mut contacts = [None; 2];
+        let contacts = &mut contacts[..n_p];
         for k in 0..steps - 1 {
             let t = k as f64 * dt;
-            let contact = lean.begin::<F>(&mut st, sys, k, &y, &stops, ns);
-            if let Some(s) = diverged(sys, &y, std::slice::from_ref(&contact), k, t, &mut reached) {
+            lean.begin::<F>(&mut st, sys, k, &y, &stops, n_p, ns, contacts);
+            if let Some(s) = diverged(sys, &y, contacts, k, t, &mut reached) {
                 status = s;
                 break;
             }
-            if let Some((y_cat, compression)) = contact {
-                let actuator = pant.actuator_force(&y[off..]);
-                let uplift = y_cat - st.rest();
-                let x = sys.position(0, t);
-                monitors[0].observe(t, x, uplift, compression, actuator);
+            for (p, contact) in contacts.iter().enumerate() {
+                let Some((y_cat, compression)) = *contact else {
+                    continue;
+                };
+                let actuator = sys.pantographs[p].actuator_force(&y[sys.pantograph_offset(p)..]);
+                let uplift = y_cat - st.rest(p);
+                let x = sys.position(p, t);
+                monitors[p].observe(t, x, uplift, compression, actuator);
                 if let Some(r) = recorder.as_mut() {
-                    r.observe(0, t, x, compression);
+                    r.observe(p, t, x, compression);
                 }
             }
             if let Some(r) = recorder.as_mut() {
                 r.observe_supports(t, &y[..n]);
             }
             reached = k;
-            lean.complete::<F>(&mut st, sys, k, &mut y, &mut stops, ns);
+            lean.complete::<F>(&mut st, sys, k, &mut y, &mut stops, n_p, ns);
             if let Some(s) = after_step(sys, &mut y, k, t, &mut reached) {
                 status = s;
                 break;

@@ -159,12 +159,12 @@ fn report_json(sys: &System, opts: &pancat_sim::RunOptions) -> String {
     serde_json::to_string(&pancat_sim::simulate(sys, opts).unwrap()).unwrap()
 }
 
-/// The driver's lean steps (one pantograph, only metrics and statistics
-/// recorded: `integrator/lean.rs`) give what the general step gives (taken
+/// The driver's lean steps (one or two pantographs, only metrics and
+/// statistics recorded: `integrator/lean.rs`) give what the general step gives (taken
 /// when a history is recorded) to the bit, with and without the statistics, in every branch the lean step has:
 /// losses of contact, stops engaging, a pre-sag, a pantograph arriving late
 /// or leaving early, feedback, an air-cylinder suspension, a series
-/// suspension, a three-mass chain, and a run that diverges.
+/// suspension, a three-mass chain, two pantographs, and a run that diverges.
 #[test]
 fn lean_and_general_steps_agree_to_the_bit() {
     let lean = pancat_sim::RunOptions::default();
@@ -237,6 +237,26 @@ fn lean_and_general_steps_agree_to_the_bit() {
     all.pantographs[0].series_suspension = None;
     all.pantographs[0].feedback = None;
     cases.push(("stops engaging".into(), all));
+    // Two pantographs: plain two-mass ones (one with stops, on a sagged
+    // catenary, M = 23), a pair of three-mass ones with pre-sag, and a
+    // two-mass beside a three-mass one (the general step).
+    cases.push((
+        "two pantographs".into(),
+        common::system("baseline-two-pantographs"),
+    ));
+    cases.push((
+        "two pantographs, sagged, stops".into(),
+        pancat_sim::reference::variants::two_pantographs_sagged(common::system("baseline")),
+    ));
+    cases.push((
+        "two three-mass pantographs, pre-sag".into(),
+        common::system("modern-high-speed-two-pantographs"),
+    ));
+    let mut mixed = common::system("baseline");
+    let mut second = common::system("three-mass").pantographs[0].clone();
+    second.start_position = -20.0;
+    mixed.pantographs.push(second);
+    cases.push(("a two-mass and a three-mass pantograph".into(), mixed));
     let mut diverging = common::system("active");
     if let Some(fb) = diverging.pantographs[0].feedback.as_mut() {
         (fb.c1, fb.c2, fb.c3, fb.c4) = (-40.0 * fb.c1, 5e3, -40.0 * fb.c3, 5e3);

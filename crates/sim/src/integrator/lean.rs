@@ -1,10 +1,10 @@
-//! The driver's steps for one pantograph without slack droppers on a path
-//! held whole (the thesis's systems and every search over them): the
-//! one-pass step ([`super::onepass`]) with what is fixed for the run —
-//! the path's shapes, the layout, whether there is a pre-sag — looked up
-//! once ([`Lean`]) instead of at every step, and no test of what cannot
-//! happen on the run's own grid (a step off it, a second pantograph, a
-//! path held a chunk at a time).
+//! The driver's steps for one or two pantographs without slack droppers
+//! on a path held whole (the thesis's systems, the second-pantograph
+//! studies and every search over them): the one-pass step
+//! ([`super::onepass`]) with what is fixed for the run — the path's
+//! shapes, the layout, whether there is a pre-sag — looked up once
+//! ([`Lean`]) instead of at every step, and no test of what cannot happen
+//! on the run's own grid (a step off it, a path held a chunk at a time).
 //!
 //! [`Lean::begin`] and [`Lean::complete`] are [`Rk4::begin_n`] and
 //! [`Rk4::complete_n`] for that case: the same operations in the same
@@ -28,16 +28,18 @@
 
 use std::sync::Arc;
 
-use super::onepass::update_one_inline;
-use super::onepass::Reduction;
+use super::onepass::{self, update_one_inline, Reduction};
 use super::stages::pantograph_rk;
 use super::{modal_view, reduce_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::contact;
-use crate::pantograph::{Stop, MAX_STATES};
+use crate::pantograph::{Pantograph, Stop, MAX_STATES};
 use crate::path::{point_time, PathShapes};
 use crate::system::System;
+
+/// The most pantographs the lean steps take (the one-pass step's).
+const MAX_P: usize = 2;
 
 /// What is fixed for a run of lean steps (from [`Rk4::lean`]).
 pub(crate) struct Lean {
@@ -48,38 +50,40 @@ pub(crate) struct Lean {
     nb: usize,
     /// Whether the path's points carry the static shape (a pre-sag).
     rest: bool,
-    /// Where the pantograph's states start in the state vector.
+    /// Where the pantographs' states start in the state vector.
     off: usize,
-    /// Whether the pantograph is a plain two-mass one: then its stages are
-    /// values ([`Lean::plain_stages`]).
+    /// Whether every pantograph is a plain two-mass one: then their stages
+    /// are values ([`Lean::plain_stages`]).
     plain: bool,
 }
 
 impl Lean {
-    /// The static wire height at point `i` of a step's window (`pts`), m.
+    /// The wire height at pantograph `p` for a modal part `modal` at point
+    /// `i` of a step's window `pts` (the static shape added with a pre-sag).
     #[inline(always)]
-    fn stat(&self, pts: &[Block], i: usize) -> f64 {
-        pts[i * self.stride + self.width - 1][0]
-    }
-
-    /// The wire height for a modal part `modal` at point `i` of `pts`.
-    #[inline(always)]
-    fn wire(&self, pts: &[Block], i: usize, modal: f64) -> f64 {
+    fn wire(&self, pts: &[Block], i: usize, p: usize, modal: f64) -> f64 {
         if self.rest {
-            modal + self.stat(pts, i)
+            modal + pts[i * self.stride + (p + 1) * self.width - 1][0]
         } else {
             modal
         }
+    }
+
+    /// Pantograph `p`'s shapes at point `i` of `pts`.
+    #[inline(always)]
+    fn view<'a>(&self, pts: &'a [Block], i: usize, p: usize) -> &'a [Block] {
+        &pts[i * self.stride + p * self.width..][..self.nb]
     }
 }
 
 impl Rk4 {
     /// The lean steps' fixed data for `sys` (this integrator's system),
-    /// or `None` where the general step must run: more than one
-    /// pantograph, slack droppers, fewer than two steps, or a path held a
+    /// or `None` where the general step must run: more than two
+    /// pantographs, slack droppers, fewer than two steps, or a path held a
     /// chunk at a time.
     pub(crate) fn lean(&self, sys: &System) -> Option<Lean> {
-        if sys.pantographs.len() != 1 || sys.slack.is_some() || sys.steps < 2 {
+        let n_p = sys.pantographs.len();
+        if n_p == 0 || n_p > MAX_P || sys.slack.is_some() || sys.steps < 2 {
             return None;
         }
         let path = self.path.whole().filter(|_| self.path.fits(sys))?;
@@ -90,7 +94,7 @@ impl Rk4 {
             nb: self.modal.len(),
             rest: sys.modes.has_static_profile(),
             off: sys.pantograph_offset(0),
-            plain: sys.pantographs[0].is_plain_two_mass(),
+            plain: sys.pantographs.iter().all(Pantograph::is_plain_two_mass),
         })
     }
 }
@@ -102,49 +106,50 @@ fn along(y: &[f64; 5], a: f64, k: &[f64; 5]) -> [f64; 5] {
 }
 
 /// What a lean step carries from its first half to its second and on to
-/// the next step: the pantograph's stages, the stage forces and the dot
+/// the next step: the pantographs' stages, the stage forces and the dot
 /// products over the modes. The driver keeps it as a local (so the
 /// compiler may keep it in registers) and hands it back to the
 /// integrator with [`Lean::hand_over`].
 #[derive(Clone, Copy)]
 pub(crate) struct LeanStep {
-    pant: PantScratch,
-    /// Stage s's contact force at `f[s][0]`, N.
+    pant: [PantScratch; MAX_P],
+    /// Stage s's contact force of pantograph p at `f[s][p]`, N.
     f: [[f64; 2]; 4],
     red: Reduction,
-    /// The static wire height at the step's start, m.
-    rest: f64,
-    /// Whether the pantograph is under the catenary at the step's start.
-    under: bool,
+    /// Each pantograph's static wire height at the step's start, m.
+    rest: [f64; MAX_P],
+    /// Whether each pantograph is under the catenary at the step's start.
+    under: [bool; MAX_P],
 }
 
 impl Default for LeanStep {
     fn default() -> Self {
         LeanStep {
-            pant: PantScratch::default(),
+            pant: [PantScratch::default(); MAX_P],
             f: [[0.0; 2]; 4],
             red: Reduction::default(),
-            rest: 0.0,
-            under: false,
+            rest: [0.0; MAX_P],
+            under: [false; MAX_P],
         }
     }
 }
 
 impl LeanStep {
-    /// The static wire height at the last begun step's start (0 without a
-    /// pre-sag), m: [`Rk4::rest`].
+    /// Pantograph `p`'s static wire height at the last begun step's start
+    /// (0 without a pre-sag), m: [`Rk4::rest`].
     #[inline(always)]
-    pub(crate) fn rest(&self) -> f64 {
-        self.rest
+    pub(crate) fn rest(&self, p: usize) -> f64 {
+        self.rest[p]
     }
 }
 
 impl Lean {
     /// [`Rk4::begin_n`] at the driver's step `k` (t = k·h) for `k` up to
     /// `steps − 2` (so the path holds the next step's points), from step 0
-    /// on with the same `st`, and `ns` the pantograph's number of states:
-    /// the pantograph's (wire displacement, compression) at t, `None` off
-    /// the catenary.
+    /// on with the same `st`; `n_p` pantographs of `ns` states each
+    /// (constants where the caller has them). Writes each pantograph's
+    /// (wire displacement, compression) at t into `contacts` (`None` off
+    /// the catenary).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn begin<F: MulAdd>(
@@ -154,37 +159,46 @@ impl Lean {
         k: usize,
         y: &[f64],
         stops: &[Stop],
+        n_p: usize,
         ns: usize,
-    ) -> Option<(f64, f64)> {
+        contacts: &mut [Option<(f64, f64)>],
+    ) {
         let (s, nb, j) = (self.stride, self.nb, 2 * k);
         let pts = &self.path.data()[j * s..(j + 5) * s];
         if k == 0 {
             let (z, zd) = y[..2 * nb * LANES].split_at(nb * LANES);
             let (z, zd) = (z.as_chunks::<LANES>().0, zd.as_chunks::<LANES>().0);
-            let view = |i: usize, _p: usize| &pts[i * s..][..nb];
-            st.red = reduce_one::<F>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd);
+            let view = |i: usize, p: usize| self.view(pts, i, p);
+            st.red = match n_p {
+                1 => reduce_one::<F>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
+                _ => onepass::reduce::<F, 2>(&modal_view(sys, nb, view, [0, 1, 2]), z, zd),
+            };
         }
         let t = k as f64 * sys.time_step;
-        st.rest = self.wire(pts, 0, 0.0);
-        let pant = &sys.pantographs[0];
-        let sc = &mut st.pant;
-        sc.stage[..ns].copy_from_slice(&y[self.off..self.off + ns]);
-        st.under = sys.under_catenary(sys.position(0, t));
-        if !st.under {
-            st.f[0][0] = 0.0;
-            sc.deriv = [0.0; MAX_STATES];
-            return None;
+        for p in 0..n_p {
+            st.rest[p] = self.wire(pts, 0, p, 0.0);
+            let pant = &sys.pantographs[p];
+            let sc = &mut st.pant[p];
+            let from = self.off + p * ns;
+            sc.stage[..ns].copy_from_slice(&y[from..from + ns]);
+            st.under[p] = sys.under_catenary(sys.position(p, t));
+            if !st.under[p] {
+                st.f[0][p] = 0.0;
+                sc.deriv = [0.0; MAX_STATES];
+                contacts[p] = None;
+                continue;
+            }
+            let y_cat = self.wire(pts, 0, p, st.red.start(p));
+            let compression =
+                contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
+            let force = contact::contact_force(compression);
+            st.f[0][p] = force;
+            // (Plain pantographs' first stages are taken with the others.)
+            if !self.plain {
+                pant.derivatives_n(&sc.stage, force, stops[p], &mut sc.deriv, (ns - 1) / 2);
+            }
+            contacts[p] = Some((y_cat, compression));
         }
-        let y_cat = self.wire(pts, 0, st.red.start(0));
-        let compression =
-            contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
-        let force = contact::contact_force(compression);
-        st.f[0][0] = force;
-        // (A plain pantograph's first stage is taken with the others.)
-        if !self.plain {
-            pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, (ns - 1) / 2);
-        }
-        Some((y_cat, compression))
     }
 
     /// [`Rk4::complete_n`] for the step begun by [`Lean::begin`].
@@ -197,154 +211,183 @@ impl Lean {
         k: usize,
         y: &mut [f64],
         stops: &mut [Stop],
+        n_p: usize,
         ns: usize,
     ) {
         let (s, nb, j) = (self.stride, self.nb, 2 * k);
         let dt = sys.time_step;
         let pts = &self.path.data()[j * s..(j + 5) * s];
-        let under = |i: usize| sys.under_catenary(sys.position(0, point_time(j + i, dt)));
-        let (under_mid, under_end) = (under(1), under(2));
-        let pant = &sys.pantographs[0];
+        let mut under = [[false; MAX_P]; 2];
+        for p in 0..n_p {
+            for (i, u) in under.iter_mut().enumerate() {
+                u[p] = sys.under_catenary(sys.position(p, point_time(j + 1 + i, dt)));
+            }
+        }
         let (modal, pant_states) = y.split_at_mut(self.off);
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
-        match pant_states.first_chunk_mut::<5>() {
-            Some(y) if self.plain => {
-                self.plain_stages(st, sys, y, stops[0], pts, under_mid, under_end)
+        if self.plain && ns == 5 {
+            self.plain_stages(st, sys, pant_states, stops, pts, n_p, under);
+        } else {
+            // Written out stage by stage, so that each is compiled for its pass.
+            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
+            self.stage(st, args, Pass::First, under[0]);
+            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
+            self.stage(st, args, Pass::Second, under[0]);
+            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
+            self.stage(st, args, Pass::Third, under[1]);
+            let pants = &mut st.pant[..n_p];
+            pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, n_p, ns);
+        }
+        let view = |i: usize, p: usize| self.view(pts, i, p);
+        // With the next step's shapes given, the next step's sums come back.
+        let carried = match n_p {
+            1 => {
+                let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
+                let next = Some(([view(3, 0)], [view(4, 0)]));
+                let shapes = self.path.cross().get(k + 1).copied();
+                update_one_inline::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red)
             }
             _ => {
-                // Written out stage by stage, so that each is compiled for its pass.
-                self.stage(st, sys, pant_states, stops, pts, Pass::First, ns, under_mid);
-                self.stage(
-                    st,
-                    sys,
-                    pant_states,
-                    stops,
-                    pts,
-                    Pass::Second,
-                    ns,
-                    under_mid,
-                );
-                self.stage(st, sys, pant_states, stops, pts, Pass::Third, ns, under_end);
-                let pants = std::slice::from_mut(&mut st.pant);
-                pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, 1, ns);
+                let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
+                let next = Some(([view(3, 0), view(3, 1)], [view(4, 0), view(4, 1)]));
+                match onepass::update::<F, 2>(&m, next, z, zd, dt, &st.f) {
+                    Some(r) => {
+                        st.red = r;
+                        true
+                    }
+                    None => false,
+                }
             }
-        }
-        let view = |i: usize, _p: usize| &pts[i * s..][..nb];
-        let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
-        let next = Some(([view(3, 0)], [view(4, 0)]));
-        let shapes = self.path.cross().get(k + 1).copied();
-        // With the next step's shapes given, the next step's sums come back.
-        if !update_one_inline::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red) {
+        };
+        if !carried {
             return;
         }
-        let r = &st.red;
         // The stops at the step's end (`update_stops` with the carried sums).
-        if pant.stops.is_some() && under_end {
-            let off = self.off;
-            let y_cat = self.wire(pts, 2, r.start(0));
+        for (p, pant) in sys.pantographs[..n_p].iter().enumerate() {
+            if pant.stops.is_none() || !under[1][p] {
+                continue;
+            }
+            let off = self.off + p * ns;
+            let y_cat = self.wire(pts, 2, p, st.red.start(p));
             let compression =
                 contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
             let force = contact::contact_force(compression);
             let e = off + pant.n_states();
-            stops[0] = pant.update_stops(&mut y[off..e], force, stops[0]);
+            stops[p] = pant.update_stops(&mut y[off..e], force, stops[p]);
         }
     }
 
-    /// A plain two-mass pantograph's four stages and its update of `y`
-    /// (its states at the step's start), with the stages as values: what
-    /// `pantograph_rk` and the stages do, in the same order, without the
-    /// round trips through memory (a wide load of values just stored one
-    /// by one waits for them to reach the cache).
+    /// Plain two-mass pantographs' four stages and their update of
+    /// `states` (theirs at the step's start), with the stages as values:
+    /// what `pantograph_rk` and the stages do, in the same order, without
+    /// the round trips through memory (a wide load of values just stored
+    /// one by one waits for them to reach the cache). `under[i][p]`:
+    /// whether pantograph p is under the catenary at the step's middle
+    /// (i = 0) and end (1).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn plain_stages(
         &self,
         st: &mut LeanStep,
         sys: &System,
-        y: &mut [f64; 5],
-        stop: Stop,
+        states: &mut [f64],
+        stops: &[Stop],
         pts: &[Block],
-        under_mid: bool,
-        under_end: bool,
+        n_p: usize,
+        under: [[bool; MAX_P]; 2],
     ) {
         let dt = sys.time_step;
-        let pant = &sys.pantographs[0];
-        let y0 = *y;
-        let k1 = if st.under {
-            pant.two_mass_rates(&y0, st.f[0][0], stop)
-        } else {
-            [0.0; 5]
-        };
-        let k2 = self.plain_stage(
-            st,
-            pant,
-            stop,
-            pts,
-            1,
-            under_mid,
-            &along(&y0, 0.5 * dt, &k1),
-            dt,
-        );
-        let k3 = self.plain_stage(
-            st,
-            pant,
-            stop,
-            pts,
-            2,
-            under_mid,
-            &along(&y0, 0.5 * dt, &k2),
-            dt,
-        );
-        let sum: [f64; 5] = std::array::from_fn(|j| k1[j] + 2.0 * (k2[j] + k3[j]));
-        let k4 = self.plain_stage(st, pant, stop, pts, 3, under_end, &along(&y0, dt, &k3), dt);
+        let mut y0 = [[0.0; 5]; MAX_P];
+        let mut k1 = [[0.0; 5]; MAX_P];
+        for p in 0..n_p {
+            let Some(y) = states
+                .get(5 * p..5 * p + 5)
+                .and_then(|y| y.first_chunk::<5>())
+            else {
+                return;
+            };
+            y0[p] = *y;
+            if st.under[p] {
+                k1[p] = sys.pantographs[p].two_mass_rates(&y0[p], st.f[0][p], stops[p]);
+            }
+        }
+        // Each stage of every pantograph before the next stage of any: a
+        // stage's wire heights use the earlier stages' forces of both.
+        let mut k2 = [[0.0; 5]; MAX_P];
+        for p in 0..n_p {
+            let x = along(&y0[p], 0.5 * dt, &k1[p]);
+            k2[p] = self.plain_stage(st, sys, stops, pts, p, n_p, 1, under[0][p], &x);
+        }
+        let mut k3 = [[0.0; 5]; MAX_P];
+        for p in 0..n_p {
+            let x = along(&y0[p], 0.5 * dt, &k2[p]);
+            k3[p] = self.plain_stage(st, sys, stops, pts, p, n_p, 2, under[0][p], &x);
+        }
+        let mut k4 = [[0.0; 5]; MAX_P];
+        for p in 0..n_p {
+            let x = along(&y0[p], dt, &k3[p]);
+            k4[p] = self.plain_stage(st, sys, stops, pts, p, n_p, 3, under[1][p], &x);
+        }
         let a = dt / 6.0;
-        *y = std::array::from_fn(|j| y0[j] + a * (sum[j] + k4[j]));
+        for p in 0..n_p {
+            let sum: [f64; 5] = std::array::from_fn(|j| k1[p][j] + 2.0 * (k2[p][j] + k3[p][j]));
+            let y: [f64; 5] = std::array::from_fn(|j| y0[p][j] + a * (sum[j] + k4[p][j]));
+            states[5 * p..5 * p + 5].copy_from_slice(&y);
+        }
     }
 
-    /// A plain pantograph's stage `stage` (1..=3) at its state `x`: the
+    /// A plain pantograph `p`'s stage `stage` (1..=3) at its state `x`: the
     /// contact force (into `st`) and the derivatives.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn plain_stage(
         &self,
         st: &mut LeanStep,
-        pant: &crate::Pantograph,
-        stop: Stop,
+        sys: &System,
+        stops: &[Stop],
         pts: &[Block],
+        p: usize,
+        n_p: usize,
         stage: usize,
         under: bool,
         x: &[f64; 5],
-        dt: f64,
     ) -> [f64; 5] {
         if !under {
-            st.f[stage][0] = 0.0;
+            st.f[stage][p] = 0.0;
             return [0.0; 5];
         }
+        let pant = &sys.pantographs[p];
         let point = if stage == 3 { 2 } else { 1 };
-        let modal = st.red.wire(0, stage, dt, &st.f, 1);
-        let y_cat = self.wire(pts, point, modal);
+        let modal = st.red.wire(p, stage, sys.time_step, &st.f, n_p);
+        let y_cat = self.wire(pts, point, p, modal);
         let compression = contact::compression(pant.uplift_force, pant.shoe_stiffness, x[0], y_cat);
         let force = contact::contact_force(compression);
-        st.f[stage][0] = force;
-        pant.two_mass_rates(x, force, stop)
+        st.f[stage][p] = force;
+        pant.two_mass_rates(x, force, stops[p])
     }
 
-    /// One of a step's stages 2 to 4, after `pass` (not the last): the
-    /// pantograph's RK4 sums and stage state, then its contact force and
-    /// derivatives there (`under`: whether it is under the catenary).
+    /// One of a step's stages 2 to 4, after `pass` (not the last), for
+    /// every pantograph: the RK4 sums and stage states, then each contact
+    /// force and the derivatives there (`under[p]`: whether pantograph p
+    /// is under the catenary). `args`: the system, the pantographs' states,
+    /// the stops, the step's shapes, and the counts of pantographs and of
+    /// states of each.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::type_complexity)]
     fn stage(
         &self,
         st: &mut LeanStep,
-        sys: &System,
-        pant_states: &mut [f64],
-        stops: &[Stop],
-        pts: &[Block],
+        (sys, pant_states, stops, pts, n_p, ns): (
+            &System,
+            &mut [f64],
+            &[Stop],
+            &[Block],
+            usize,
+            usize,
+        ),
         pass: Pass,
-        ns: usize,
-        under: bool,
+        under: [bool; MAX_P],
     ) {
         let dt = sys.time_step;
         let (stage, a, point) = match pass {
@@ -352,30 +395,28 @@ impl Lean {
             Pass::Second => (2, 0.5 * dt, 1),
             _ => (3, dt, 2),
         };
-        pantograph_rk(
-            pass,
-            a,
-            sys,
-            pant_states,
-            std::slice::from_mut(&mut st.pant),
-            1,
-            ns,
-        );
-        let sc = &mut st.pant;
-        let force = if under {
-            let pant = &sys.pantographs[0];
-            let modal = st.red.wire(0, stage, dt, &st.f, 1);
-            let y_cat = self.wire(pts, point, modal);
-            let compression =
-                contact::compression(pant.uplift_force, pant.shoe_stiffness, sc.stage[0], y_cat);
-            let force = contact::contact_force(compression);
-            pant.derivatives_n(&sc.stage, force, stops[0], &mut sc.deriv, (ns - 1) / 2);
-            force
-        } else {
-            sc.deriv = [0.0; MAX_STATES];
-            0.0
-        };
-        st.f[stage][0] = force;
+        pantograph_rk(pass, a, sys, pant_states, &mut st.pant[..n_p], n_p, ns);
+        for p in 0..n_p {
+            let sc = &mut st.pant[p];
+            let force = if under[p] {
+                let pant = &sys.pantographs[p];
+                let modal = st.red.wire(p, stage, dt, &st.f, n_p);
+                let y_cat = self.wire(pts, point, p, modal);
+                let compression = contact::compression(
+                    pant.uplift_force,
+                    pant.shoe_stiffness,
+                    sc.stage[0],
+                    y_cat,
+                );
+                let force = contact::contact_force(compression);
+                pant.derivatives_n(&sc.stage, force, stops[p], &mut sc.deriv, (ns - 1) / 2);
+                force
+            } else {
+                sc.deriv = [0.0; MAX_STATES];
+                0.0
+            };
+            st.f[stage][p] = force;
+        }
     }
 
     /// Hands the run over to the general step at step `k` (the lean steps

@@ -21,10 +21,10 @@
 //! displacements. Either way a step is O(N) per pantograph, with a fixed
 //! cost for the pantographs' stages.
 //!
-//! The driver's own steps for one pantograph (`integrator/lean.rs`: the
-//! thesis's systems, every search over them) are the one-pass step with
-//! what is fixed for the run looked up once, a plain two-mass
-//! pantograph's stages kept as values, and the products of shapes alone
+//! The driver's own steps for one or two pantographs (`integrator/lean.rs`:
+//! the thesis's systems, every search over them) are the one-pass step
+//! with what is fixed for the run looked up once, plain two-mass
+//! pantographs' stages kept as values, and the products of shapes alone
 //! taken from the path ([`crate::path`]): the same operations in the
 //! same order, so the same bits as the step here (the test
 //! `lean_and_general_steps_agree_to_the_bit`). What decides a step's
