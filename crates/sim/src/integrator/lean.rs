@@ -28,7 +28,7 @@
 
 use std::sync::Arc;
 
-use super::onepass::{self, update_one_inline, Reduction};
+use super::onepass::{self, update_one, Reduction};
 use super::stages::pantograph_rk;
 use super::{modal_view, reduce_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
@@ -246,7 +246,7 @@ impl Lean {
                 let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
                 let next = Some(([view(3, 0)], [view(4, 0)]));
                 let shapes = self.path.cross().get(k + 1).copied();
-                update_one_inline::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red)
+                update_one::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red)
             }
             _ => {
                 let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);

@@ -316,7 +316,10 @@ pub(super) fn reduce_one<F: MulAdd>(m: &Modal<1>, z: &[Block], zd: &[Block]) -> 
 /// [`update`] for one pantograph (its AVX2 form where `F` is
 /// fused, which takes the next step's products of shapes alone, `shapes`,
 /// where the path has them), the next step's dot products into `out`;
-/// whether there were next shapes.
+/// whether there were next shapes. Inlined into its caller: every caller
+/// with `F` fused is compiled for AVX2 and FMA (the driver,
+/// [`super::Rk4::step`] and its halves), so the pass is no call and the
+/// caller's values stay in registers.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn update_one<F: MulAdd>(
@@ -342,29 +345,6 @@ pub(super) fn update_one<F: MulAdd>(
         }
         None => false,
     }
-}
-
-/// [`update_one`] inlined into the lean step (which runs only inside the
-/// driver, compiled for AVX2 and FMA where `F` is fused).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn update_one_inline<F: MulAdd>(
-    m: &Modal<1>,
-    next: NextShapes<1>,
-    z: &mut [Block],
-    zd: &mut [Block],
-    h: f64,
-    f: &[[f64; 2]; 4],
-    shapes: Option<[f64; 3]>,
-    out: &mut Reduction,
-) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if F::FUSED {
-        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA,
-        // inside the driver compiled for them (`run::simulate_fused`).
-        return unsafe { avx2::update_inline(m, next, z, zd, h, f, shapes, out) };
-    }
-    update_one::<F>(m, next, z, zd, h, f, shapes, out)
 }
 
 /// The modes' data of a one-pass step: `view(i, p)` gives pantograph `p`'s
@@ -524,33 +504,11 @@ pub(crate) mod avx2 {
     /// they are summed here, to the same bits).
     ///
     /// # Safety
-    /// The processor must have AVX2 and FMA.
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) unsafe fn update(
-        m: &Modal<1>,
-        next: super::NextShapes<1>,
-        z: &mut [Block],
-        zd: &mut [Block],
-        h: f64,
-        f: &[[f64; 2]; 4],
-        shapes: Option<[f64; 3]>,
-        out: &mut Reduction,
-    ) -> bool {
-        // SAFETY: this function runs with AVX2 and FMA.
-        unsafe { update_inline(m, next, z, zd, h, f, shapes, out) }
-    }
-
-    /// [`update`] inlined into its caller (the lean step, which runs inside
-    /// the driver compiled for AVX2 and FMA: no call, and the caller's
-    /// values stay in registers).
-    ///
-    /// # Safety
-    /// The processor must have AVX2 and FMA, and the caller must be
-    /// compiled for them (else the intrinsics are calls).
+    /// The processor must have AVX2 and FMA. Inlined: a caller compiled
+    /// for them gets the intrinsics inline (elsewhere they are calls).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) unsafe fn update_inline(
+    pub(crate) unsafe fn update(
         m: &Modal<1>,
         next: super::NextShapes<1>,
         z: &mut [Block],
