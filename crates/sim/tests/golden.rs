@@ -21,7 +21,6 @@
 
 mod common;
 
-use pancat_sim::spec::{FeedbackSpec, SeriesSuspensionSpec, StopsSpec};
 use pancat_sim::{simulate, RunOptions, System, SystemSpec};
 use serde_json::{json, Value};
 
@@ -65,29 +64,7 @@ fn cases() -> Vec<(String, SystemSpec)> {
     let s = pancat_sim::reference::variants::two_pantographs_sagged(common::system("baseline"));
     cases.push(("two pantographs".into(), s));
     // Every element of the two-mass model at once, with the stops engaging.
-    let mut s = common::system("baseline");
-    s.speed_kmh = 185.0;
-    let p = &mut s.pantographs[0];
-    p.head_one_way_damping = 40.0;
-    p.frame_one_way_damping = 60.0;
-    p.frame_stiffness = 500.0;
-    p.stops = Some(StopsSpec {
-        lower: -0.004,
-        upper: 0.004,
-        ..Default::default()
-    });
-    p.series_suspension = Some(SeriesSuspensionSpec {
-        stiffness: 800.0,
-        damping: 120.0,
-        ..Default::default()
-    });
-    p.feedback = Some(FeedbackSpec {
-        c1: -2000.0,
-        c2: 50.0,
-        c3: 2000.0,
-        c4: 300.0,
-        ..Default::default()
-    });
+    let s = pancat_sim::reference::variants::every_element(common::system("baseline"));
     cases.push(("all elements".into(), s));
     cases
 }

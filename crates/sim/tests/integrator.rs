@@ -210,29 +210,7 @@ fn lean_and_general_steps_agree_to_the_bit() {
     cases.push(("leaving early".into(), early));
     // A plain two-mass pantograph with every element it may have, its
     // stops engaging (the stop branch of the stages as values).
-    let mut all = common::system("baseline");
-    all.speed_kmh = 185.0;
-    let p = &mut all.pantographs[0];
-    p.head_one_way_damping = 40.0;
-    p.frame_one_way_damping = 60.0;
-    p.frame_stiffness = 500.0;
-    p.stops = Some(StopsSpec {
-        lower: -0.004,
-        upper: 0.004,
-        ..Default::default()
-    });
-    p.series_suspension = Some(SeriesSuspensionSpec {
-        stiffness: 800.0,
-        damping: 120.0,
-        ..Default::default()
-    });
-    p.feedback = Some(pancat_sim::spec::FeedbackSpec {
-        c1: -2000.0,
-        c2: 50.0,
-        c3: 2000.0,
-        c4: 300.0,
-        ..Default::default()
-    });
+    let mut all = pancat_sim::reference::variants::every_element(common::system("baseline"));
     cases.push(("all elements, stops engaging".into(), all.clone()));
     all.pantographs[0].series_suspension = None;
     all.pantographs[0].feedback = None;
