@@ -155,6 +155,31 @@ fn window(sys: &System, p: usize) -> (f64, f64) {
     (from, to)
 }
 
+/// Pantograph `p`'s sample at `t` — its wire height, compression and the
+/// static wire height under it, `(y_cat, compression, rest)` — to its
+/// monitor and the statistics recorder: the position, the uplift from
+/// the static shape (0 but with a pre-sag) and the actuator force, which
+/// the caller's other records take too. Both loops sample through this.
+#[inline(always)]
+fn observe_sample(
+    sys: &System,
+    p: usize,
+    t: f64,
+    y: &[f64],
+    (y_cat, compression, rest): (f64, f64, f64),
+    monitor: &mut ContactMonitor,
+    recorder: Option<&mut StatisticsRecorder>,
+) -> (f64, f64, f64) {
+    let actuator = sys.pantographs[p].actuator_force(&y[sys.pantograph_offset(p)..]);
+    let x = sys.position(p, t);
+    let uplift = y_cat - rest;
+    monitor.observe(t, x, uplift, compression, actuator);
+    if let Some(r) = recorder {
+        r.observe(p, t, x, compression);
+    }
+    (x, uplift, actuator)
+}
+
 /// Runs `sys` with the recording options `opts`.
 ///
 /// On processors with FMA (x86-64 with AVX2 and FMA, aarch64) the same
@@ -282,13 +307,8 @@ fn simulate_n<F: crate::arith::MulAdd>(
                 let Some((y_cat, compression)) = *contact else {
                     continue;
                 };
-                let actuator = sys.pantographs[p].actuator_force(&y[sys.pantograph_offset(p)..]);
-                let uplift = y_cat - st.rest(p);
-                let x = sys.position(p, t);
-                monitors[p].observe(t, x, uplift, compression, actuator);
-                if let Some(r) = recorder.as_mut() {
-                    r.observe(p, t, x, compression);
-                }
+                let sample = (y_cat, compression, st.rest(p));
+                observe_sample(sys, p, t, &y, sample, &mut monitors[p], recorder.as_mut());
             }
             if let Some(r) = recorder.as_mut() {
                 r.observe_supports(t, &y[..n]);
@@ -331,16 +351,14 @@ fn simulate_n<F: crate::arith::MulAdd>(
                 continue;
             };
             let s = &y[sys.pantograph_offset(p)..];
-            let actuator = sys.pantographs[p].actuator_force(s);
-            let x = sys.position(p, t);
-            // Uplift from the static shape (0 but with a pre-sag).
             let rest = if k < steps {
                 rk4.rest(p)
             } else {
-                sys.modes.static_profile(x)
+                sys.modes.static_profile(sys.position(p, t))
             };
-            let uplift = y_cat - rest;
-            monitor.observe(t, x, uplift, compression, actuator);
+            let sample = (y_cat, compression, rest);
+            let (x, uplift, actuator) =
+                observe_sample(sys, p, t, &y, sample, monitor, recorder.as_mut());
             if !observers.is_empty() {
                 let sample = ContactSample {
                     t,
@@ -355,9 +373,6 @@ fn simulate_n<F: crate::arith::MulAdd>(
                 for o in observers.iter_mut() {
                     o.contact(&sample);
                 }
-            }
-            if let Some(r) = recorder.as_mut() {
-                r.observe(p, t, x, compression);
             }
             if record {
                 if let Some(h) = history.as_mut() {
