@@ -1,8 +1,9 @@
 //! Runs the baseline a number of times, for profilers (perf, callgrind):
-//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|step|whole] [SYSTEM]`
+//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|build|step|whole] [SYSTEM]`
 //! (defaults 20, 100, whole, baseline.json) repeats the mode computation, the
 //! path's shapes, the time stepping or all of them, and prints the time per run of the fastest of 10
-//! batches and the average. SYSTEM is a file of `studies/systems/` (e.g.
+//! batches and the average (`build`: the system from its spec with the
+//! modes given, as a search builds each candidate). SYSTEM is a file of `studies/systems/` (e.g.
 //! `three-mass.json`).
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, System};
 use std::sync::Arc;
@@ -33,6 +34,11 @@ fn main() {
                     let fresh =
                         System::with_modes(&spec, Arc::new((**sys.modes()).clone())).unwrap();
                     std::hint::black_box(pancat_sim::integrator::Rk4::new(&fresh));
+                }
+                "build" => {
+                    // What a search pays per candidate besides the run.
+                    let built = System::with_modes(&spec, sys.modes().clone()).unwrap();
+                    acc += built.time_step();
                 }
                 "step" => {
                     acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f

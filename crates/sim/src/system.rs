@@ -106,7 +106,7 @@ pub struct System {
     /// Tension-only droppers near the pantographs, if the catenary has them.
     pub(crate) slack: Option<Slack>,
     /// The model's largest stable RK4 step, s, and what sets it.
-    limit: (f64, String),
+    limit: stability::Limit,
 }
 
 /// Fastest train accepted, km/h.
@@ -385,7 +385,7 @@ impl System {
     /// eigenvalue λ allows h ≤ r(arg λ) / |λ|, r the radius of the RK4
     /// region along that ray (the imaginary axis's for an unstable λ).
     pub fn stability_limit(&self) -> (f64, String) {
-        self.limit.clone()
+        (self.limit.step, self.limit.cause())
     }
 
     /// Position of pantograph `p` at time `t`, m.

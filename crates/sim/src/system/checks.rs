@@ -5,6 +5,7 @@
 //! here, naming the description's field it is about.
 
 use super::{time_under_catenary, RunSettings, MAX_PANTOGRAPHS};
+use super::stability::Limit;
 use crate::catenary::Modes;
 use crate::error::{invalid, SimError};
 use crate::pantograph::Pantograph;
@@ -105,12 +106,12 @@ pub(super) fn check(
 }
 
 /// The time step `time_step` (s) against the model's stability `limit`.
-pub(super) fn check_step(time_step: f64, limit: &(f64, String)) -> Result<(), SimError> {
-    if time_step > limit.0 {
+pub(super) fn check_step(time_step: f64, limit: &Limit) -> Result<(), SimError> {
+    if time_step > limit.step {
         return Err(SimError::TimeStep {
             time_step,
-            max_step: limit.0,
-            cause: limit.1.clone(),
+            max_step: limit.step,
+            cause: limit.cause(),
         });
     }
     Ok(())

@@ -8,34 +8,54 @@ use crate::catenary::Modes;
 use crate::pantograph::assembly::Damping;
 use crate::pantograph::Pantograph;
 
+/// |R(z)| for RK4's amplification R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 at
+/// z = r·e^{i·angle}, in complex arithmetic.
+fn amplification(r: f64, angle: f64) -> f64 {
+    let (x, y) = (r * angle.cos(), r * angle.sin());
+    let (mut re, mut im) = (1.0, 0.0);
+    let (mut pr, mut pi) = (1.0, 0.0);
+    for k in 1..=4 {
+        let nr = (pr * x - pi * y) / k as f64;
+        let ni = (pr * y + pi * x) / k as f64;
+        pr = nr;
+        pi = ni;
+        re += pr;
+        im += pi;
+    }
+    (re * re + im * im).sqrt()
+}
+
+/// Scan radius below which every ray of angle π/2 to π lies inside the RK4
+/// stability region: the region's boundary is nearest the origin at about
+/// 0.678π, 2.616 away (the test `radius_is_that_of_the_full_scan` checks
+/// that skipping the scan's evaluations below this changes no radius).
+const INSIDE_BELOW: f64 = 2.5;
+
 /// Largest |z| with z in the RK4 stability region along the ray of angle
-/// `angle` from the positive real axis (π/2 ≤ angle ≤ π), by bisection.
+/// `angle` from the positive real axis (π/2 ≤ angle ≤ π): the first
+/// crossing of |R| = 1 on a scan in steps of 0.01, then bisection to the
+/// last bit. The scan's points below [`INSIDE_BELOW`] are inside, so they
+/// are stepped over unevaluated; the bisection stops once it no longer
+/// moves. Both give the values of the full scan and 60 halvings.
 fn rk4_radius(angle: f64) -> f64 {
-    let amplification = |r: f64| {
-        let (x, y) = (r * angle.cos(), r * angle.sin());
-        // R(z) = 1 + z + z²/2 + z³/6 + z⁴/24, evaluated in complex arithmetic.
-        let (mut re, mut im) = (1.0, 0.0);
-        let (mut pr, mut pi) = (1.0, 0.0);
-        for k in 1..=4 {
-            let nr = (pr * x - pi * y) / k as f64;
-            let ni = (pr * y + pi * x) / k as f64;
-            pr = nr;
-            pi = ni;
-            re += pr;
-            im += pi;
-        }
-        (re * re + im * im).sqrt()
-    };
-    // The first crossing of |R| = 1 beyond the origin.
+    let inside = |r: f64| amplification(r, angle) <= 1.0 + 1e-15;
     let mut lo = 1e-6;
     let mut hi = lo;
-    while hi < 4.0 && amplification(hi) <= 1.0 + 1e-15 {
+    while hi < INSIDE_BELOW {
+        lo = hi;
+        hi += 0.01;
+    }
+    while hi < 4.0 && inside(hi) {
         lo = hi;
         hi += 0.01;
     }
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if amplification(mid) <= 1.0 + 1e-15 {
+        if mid == lo || mid == hi {
+            // No representable point between: every later halving repeats this.
+            break;
+        }
+        if inside(mid) {
             lo = mid;
         } else {
             hi = mid;
@@ -88,20 +108,72 @@ fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
     best
 }
 
-/// The largest stable RK4 step (s) for `modes` and `pantographs`, and what
+/// A system's stability limit: the largest stable step (s) and what sets
+/// it. The cause is put in words only when asked for ([`Limit::cause`]):
+/// a search builds a system per candidate and almost never needs them.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Limit {
+    /// The largest stable time step, s.
+    pub(crate) step: f64,
+    cause: Cause,
+}
+
+/// What sets a [`Limit`], with what its words need.
+#[derive(Debug, Clone, PartialEq)]
+enum Cause {
+    /// The fastest kept mode, number `n` (from 1), at `omega` (rad/s).
+    FastestMode { n: usize, omega: f64 },
+    /// Kept mode `i` (from 0) at `omega`, with its Rayleigh damping ratio.
+    RayleighMode { i: usize, omega: f64, ratio: f64 },
+    /// Pantograph `p`'s actuator lag `lag` (s).
+    ActuatorLag { p: usize, lag: f64 },
+    /// Pantograph `p`'s series suspension joint.
+    SeriesJoint { p: usize },
+    /// Pantograph `p`'s contact spring and suspension: its fastest mode's
+    /// rate (1/s), and its lightest mass (its name, kg).
+    ContactSpring {
+        p: usize,
+        rate: f64,
+        mass: String,
+        m: f64,
+    },
+}
+
+impl Limit {
+    /// What sets the limit, in words.
+    pub(crate) fn cause(&self) -> String {
+        let hz = |w: f64| w / (2.0 * std::f64::consts::PI);
+        match &self.cause {
+            Cause::FastestMode { n, omega } => {
+                format!("the fastest kept mode (mode {n}, {:.2} Hz)", hz(*omega))
+            }
+            Cause::RayleighMode { i, omega, ratio } => format!(
+                "kept mode {} ({:.2} Hz, Rayleigh damping ratio {ratio:.3})",
+                i + 1,
+                hz(*omega)
+            ),
+            Cause::ActuatorLag { p, lag } => {
+                format!("pantographs[{p}]'s actuator lag (τ = {lag:e} s: its pole at −1/τ)")
+            }
+            Cause::SeriesJoint { p } => format!("pantographs[{p}]'s series suspension joint"),
+            Cause::ContactSpring { p, rate, mass, m } => format!(
+                "pantographs[{p}]'s contact spring and suspension (its fastest mode at {rate:.4e} 1/s; its lightest mass, {mass}, is {m:e} kg)"
+            ),
+        }
+    }
+}
+
+/// The largest stable RK4 step for `modes` and `pantographs`, and what
 /// sets it (see [`super::System::stability_limit`]).
-pub(super) fn stability_limit(modes: &Modes, pantographs: &[Pantograph]) -> (f64, String) {
+pub(super) fn stability_limit(modes: &Modes, pantographs: &[Pantograph]) -> Limit {
     let zeta = modes.catenary.damping_ratio;
     let n = modes.n_modes();
     let w_max = modes.omega[n - 1];
     let mut best = match modes.catenary.rayleigh {
-        None => (
-            rk4_step_limit(w_max, zeta),
-            format!(
-                "the fastest kept mode (mode {n}, {:.2} Hz)",
-                w_max / (2.0 * std::f64::consts::PI)
-            ),
-        ),
+        None => Limit {
+            step: rk4_step_limit(w_max, zeta),
+            cause: Cause::FastestMode { n, omega: w_max },
+        },
         Some(r) => {
             // Every mode has its own ratio; the tightest limit wins.
             let (i, limit) = modes
@@ -113,15 +185,15 @@ pub(super) fn stability_limit(modes: &Modes, pantographs: &[Pantograph]) -> (f64
                     (0, f64::INFINITY),
                     |a, (i, l)| if l < a.1 { (i, l) } else { a },
                 );
-            (
-                limit,
-                format!(
-                    "kept mode {} ({:.2} Hz, Rayleigh damping ratio {:.3})",
-                    i + 1,
-                    modes.omega[i] / (2.0 * std::f64::consts::PI),
-                    r.ratio(modes.omega[i])
-                ),
-            )
+            let omega = modes.omega[i];
+            Limit {
+                step: limit,
+                cause: Cause::RayleighMode {
+                    i,
+                    omega,
+                    ratio: r.ratio(omega),
+                },
+            }
         }
     };
     // max over the grid of Σφ_i(x)²: the wire's inverse effective mass
@@ -129,12 +201,12 @@ pub(super) fn stability_limit(modes: &Modes, pantographs: &[Pantograph]) -> (f64
     let inv_mass = modes.max_inverse_mass();
     for (i, p) in pantographs.iter().enumerate() {
         let (limit, real, rate) = pantograph_step_limit(p, inv_mass);
-        if limit < best.0 {
+        if limit < best.step {
             let lag = p.actuator_lag();
             let cause = if real && p.has_lag() && (rate * lag - 1.0).abs() < 0.25 {
-                format!("pantographs[{i}]'s actuator lag (τ = {lag:e} s: its pole at −1/τ)")
+                Cause::ActuatorLag { p: i, lag }
             } else if real && p.series.is_some() {
-                format!("pantographs[{i}]'s series suspension joint")
+                Cause::SeriesJoint { p: i }
             } else {
                 let (k, m) =
                     p.masses()
@@ -145,13 +217,58 @@ pub(super) fn stability_limit(modes: &Modes, pantographs: &[Pantograph]) -> (f64
                             (0, f64::INFINITY),
                             |a, (k, m)| if m < a.1 { (k, m) } else { a },
                         );
-                format!(
-                    "pantographs[{i}]'s contact spring and suspension (its fastest mode at {rate:.4e} 1/s; its lightest mass, {}, is {m:e} kg)",
-                    p.mass_names().get(k).map_or("?", String::as_str)
-                )
+                Cause::ContactSpring {
+                    p: i,
+                    rate,
+                    mass: p.mass_names().get(k).map_or("?", String::as_str).to_string(),
+                    m,
+                }
             };
-            best = (limit, cause);
+            best = Limit { step: limit, cause };
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The radius as first written: every scan point evaluated, 60 halvings.
+    fn full_scan_radius(angle: f64) -> f64 {
+        let inside = |r: f64| amplification(r, angle) <= 1.0 + 1e-15;
+        let mut lo = 1e-6;
+        let mut hi = lo;
+        while hi < 4.0 && inside(hi) {
+            lo = hi;
+            hi += 0.01;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if inside(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    #[test]
+    fn radius_is_that_of_the_full_scan() {
+        let (a, b) = (std::f64::consts::FRAC_PI_2, std::f64::consts::PI);
+        let n = 20_000;
+        let mut nearest = f64::INFINITY;
+        for i in 0..=n {
+            let angle = a + (b - a) * i as f64 / n as f64;
+            let r = rk4_radius(angle);
+            assert_eq!(r.to_bits(), full_scan_radius(angle).to_bits(), "angle {angle}");
+            nearest = nearest.min(r);
+        }
+        // The margin the skipped scan relies on.
+        assert!(nearest > INSIDE_BELOW + 0.1, "nearest boundary {nearest}");
+        // Known values: the real-axis limit 2.7853 and the imaginary-axis 2√2.
+        approx::assert_abs_diff_eq!(rk4_radius(b), 2.785293563405282, epsilon = 1e-12);
+        approx::assert_abs_diff_eq!(rk4_radius(a), 8f64.sqrt(), epsilon = 1e-9);
+    }
 }
