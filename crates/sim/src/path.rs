@@ -153,11 +153,13 @@ pub(crate) fn fill<F: MulAdd>(
 ) {
     let n_p = sys.pantographs.len();
     let l = sys.modes.catenary.length;
-    let xs = &mut xs[..count * n_p];
-    for (i, x) in xs.iter_mut().enumerate() {
-        let t = point_time(first + i / n_p, sys.time_step);
-        *x = sys.position(i % n_p, t).clamp(0.0, l);
+    for (i, at) in xs[..count * n_p].chunks_exact_mut(n_p).enumerate() {
+        let t = point_time(first + i, sys.time_step);
+        for (p, x) in at.iter_mut().enumerate() {
+            *x = sys.position(p, t).clamp(0.0, l);
+        }
     }
+    let xs = &xs[..count * n_p];
     sys.modes.basis().eval_points::<F>(xs, sines, out);
 }
 
@@ -170,6 +172,15 @@ fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3
     let w = sys.modes.basis().width();
     let nb = crate::catenary::basis::blocks_for(sys.n_modes());
     let c = &sys.damping[..nb];
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        for k in 0..sys.steps {
+            let at = |i: usize| &data[(2 * k + i) * w..][..nb];
+            // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+            out.push(unsafe { cross_avx2(c, at(0), at(1), at(2)) });
+        }
+        return;
+    }
     let lanes = |b: Block| (b[0] + b[1]) + (b[2] + b[3]);
     for k in 0..sys.steps {
         let at = |i: usize| &data[(2 * k + i) * w..][..nb];
@@ -183,6 +194,38 @@ fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3
         }
         out.push(s.map(lanes));
     }
+}
+
+/// One step's [`cross_products`] with fused multiply–adds as AVX2
+/// intrinsics (the compiler's own form splits the blocks in halves): the
+/// same operations in the same order, so the same bits.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn cross_avx2(c: &[Block], p1: &[Block], pm: &[Block], pe: &[Block]) -> [f64; 3] {
+    use std::arch::x86_64::*;
+    let nb = c.len();
+    let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
+    // SAFETY: a block is four f64; unaligned loads.
+    let ld = |b: &Block| unsafe { _mm256_loadu_pd(b.as_ptr()) };
+    let mut s = [_mm256_setzero_pd(); 3];
+    for b in 0..nb {
+        let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        let cp1 = _mm256_mul_pd(ld(&c[b]), v1);
+        s[0] = _mm256_fmadd_pd(vm, v1, s[0]);
+        s[1] = _mm256_fmadd_pd(ve, cp1, s[1]);
+        s[2] = _mm256_fmadd_pd(ve, vm, s[2]);
+    }
+    // (b0 + b1) + (b2 + b3) per sum, as the generic code adds the lanes.
+    s.map(|v| {
+        let pair = _mm_add_pd(
+            _mm256_castpd256_pd128(_mm256_permute4x64_pd::<0b1000>(v)),
+            _mm256_castpd256_pd128(_mm256_permute4x64_pd::<0b1101>(v)),
+        );
+        _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)))
+    })
 }
 
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]

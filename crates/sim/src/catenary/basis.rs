@@ -21,6 +21,11 @@ use nalgebra::DMatrix;
 
 use crate::arith::{MulAdd, Plain};
 
+mod kernels;
+#[cfg(target_arch = "x86_64")]
+use kernels::{column_avx2, sines_avx2};
+use kernels::{group_sums, sines_plain};
+
 /// Modes are processed this many at a time (one vector register of f64 with AVX2).
 pub const LANES: usize = 4;
 
@@ -219,32 +224,15 @@ impl ContactBasis {
             theta[p] = std::f64::consts::PI * x / self.length;
             (s1[p], c1[p]) = theta[p].sin_cos();
         }
-        let (mut s, mut c) = ([0.0; GROUP], [0.0; GROUP]);
-        for m in 0..mt {
-            if m == 0 {
-                // Element by element (volatile: never merged into one wide
-                // load): `sin_cos` stored these one at a time, and a wide
-                // load of narrow stores waits for them to reach the cache.
-                for p in 0..GROUP {
-                    // SAFETY: in bounds; reads of plain locals.
-                    unsafe {
-                        s[p] = std::ptr::read_volatile(&s1[p]);
-                        c[p] = std::ptr::read_volatile(&c1[p]);
-                    }
-                }
-            } else if m % RESEED == 0 {
-                for p in 0..np {
-                    (s[p], c[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
-                }
-            } else {
-                for p in 0..GROUP {
-                    let next = s[p] * c1[p] + c[p] * s1[p];
-                    c[p] = c[p] * c1[p] - s[p] * s1[p];
-                    s[p] = next;
-                }
-            }
-            sines[m * GROUP..(m + 1) * GROUP].copy_from_slice(&s);
+        #[cfg(target_arch = "x86_64")]
+        if F::FUSED {
+            // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+            unsafe { sines_avx2(&theta, &s1, &c1, np, sines) };
+        } else {
+            sines_plain(&theta, &s1, &c1, np, sines);
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        sines_plain(&theta, &s1, &c1, np, sines);
         let out = &mut out[..np * w];
         if let Some(pl) = &self.parity {
             let nvb = pl.blocks.len();
@@ -267,6 +255,13 @@ impl ContactBasis {
         }
         for b in 0..w {
             let col = &self.cols[b * mt..(b + 1) * mt];
+            #[cfg(target_arch = "x86_64")]
+            if F::FUSED {
+                // Straight into the points' blocks.
+                // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+                unsafe { column_avx2(col, sines, 1, &mut out[b..], w, np) };
+                continue;
+            }
             let acc = group_sums::<F>(col, sines, 1);
             for p in 0..np {
                 out[p * w + b] = acc[p];
@@ -353,66 +348,6 @@ impl ContactBasis {
     }
 }
 
-/// One block column of coefficients at [`GROUP`] points: `acc[p] = Σ_t
-/// col[t]·sines[t·stride·GROUP + p]`, t ascending (the AVX2 kernel where
-/// `F` is fused).
-#[inline(always)]
-fn group_sums<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize) -> [Block; GROUP] {
-    let mut acc = [[0.0; LANES]; GROUP];
-    #[cfg(target_arch = "x86_64")]
-    if F::FUSED {
-        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
-        // (crate::arith).
-        unsafe { column_avx2(col, sines, stride, &mut acc) };
-        return acc;
-    }
-    column::<F>(col, sines, stride, &mut acc);
-    acc
-}
-
-/// [`group_sums`]' portable kernel.
-#[inline(always)]
-fn column<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Block; GROUP]) {
-    for (t, c) in col.iter().enumerate() {
-        let r = t * stride * GROUP;
-        let s: &[f64; GROUP] = sines[r..r + GROUP].try_into().unwrap();
-        for p in 0..GROUP {
-            acc[p] = F::scale_add(s[p], *c, acc[p]);
-        }
-    }
-}
-
-/// [`column()`] with fused multiply–adds written as AVX2 intrinsics (the
-/// compiler's own vectorisation of the loop shuffles lanes): the same
-/// operations in the same order, so the same bits.
-///
-/// # Safety
-/// The processor must have AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn column_avx2(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Block; GROUP]) {
-    use std::arch::x86_64::*;
-    if col.is_empty() {
-        return;
-    }
-    assert!(sines.len() >= ((col.len() - 1) * stride + 1) * GROUP);
-    let mut a = [_mm256_setzero_pd(); GROUP];
-    let s = sines.as_ptr();
-    for (t, c) in col.iter().enumerate() {
-        // SAFETY: in bounds (checked above); unaligned loads.
-        let c = unsafe { _mm256_loadu_pd(c.as_ptr()) };
-        let r = t * stride * GROUP;
-        for p in 0..GROUP {
-            let sp = unsafe { _mm256_broadcast_sd(&*s.add(r + p)) };
-            a[p] = _mm256_fmadd_pd(sp, c, a[p]);
-        }
-    }
-    for p in 0..GROUP {
-        // SAFETY: a block is 4 f64.
-        unsafe { _mm256_storeu_pd(acc[p].as_mut_ptr(), a[p]) };
-    }
-}
-
 /// [`ContactBasis::eval_group`] at one point, fused.
 ///
 /// # Safety
@@ -486,6 +421,58 @@ mod tests {
         let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
         basis.eval_points::<Plain>(xs, &mut sines, &mut out);
         out.as_flattened().to_vec()
+    }
+
+    /// The portable kernels with fused rounding (`f64::mul_add`): what the
+    /// AVX2 kernels must reproduce.
+    #[derive(Clone, Copy)]
+    struct FusedPortable;
+
+    impl MulAdd for FusedPortable {
+        const FUSED: bool = false;
+        fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+            a.mul_add(b, c)
+        }
+    }
+
+    fn values_with<F: MulAdd>(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
+        let mut sines = vec![0.0; basis.scratch_len()];
+        let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
+        basis.eval_points::<F>(xs, &mut sines, &mut out);
+        out.as_flattened().to_vec()
+    }
+
+    /// The AVX2 kernels (sines, column sums written straight to the points'
+    /// blocks, the parity layout's) give the portable code's values to the
+    /// bit: below and above [`PARITY_FROM`], past a re-seed of the sines
+    /// ([`RESEED`]), with and without a static shape, a last group of
+    /// fewer than [`GROUP`] points.
+    #[test]
+    fn avx2_kernels_keep_the_bits() {
+        if !crate::arith::has_fma() {
+            eprintln!("skipped: this processor has no FMA");
+            return;
+        }
+        let l = 196.6;
+        let xs: Vec<f64> = (0..19).map(|j| (j as f64 * 0.37).fract() * l).collect();
+        for (m, modes) in [(20, 7), (PARITY_FROM + 5, 10), (2 * RESEED + 3, 9)] {
+            let rest: Vec<f64> = (0..m).map(|t| 0.01 / (1 + t) as f64).collect();
+            for a in [
+                one_parity_amplitudes(m, modes),
+                DMatrix::from_fn(2 * m, modes, |r, i| {
+                    ((r * 3 + i * 5) as f64 * 0.21).cos() / (1 + r % m) as f64
+                }),
+            ] {
+                for r in [None, Some(rest.as_slice())] {
+                    let basis = ContactBasis::new(&a, m, l, r);
+                    let got = values_with::<crate::arith::Fused>(&basis, &xs);
+                    let want = values_with::<FusedPortable>(&basis, &xs);
+                    for (g, w) in got.iter().zip(&want) {
+                        assert_eq!(g.to_bits(), w.to_bits(), "M = {m}: {g} against {w}");
+                    }
+                }
+            }
+        }
     }
 
     /// The parity-regrouped kernel gives the full sums' values to the bit

@@ -4,8 +4,8 @@
 //! every constructor and mutator of [`super::System`]. A new rule goes
 //! here, naming the description's field it is about.
 
-use super::{time_under_catenary, RunSettings, MAX_PANTOGRAPHS};
 use super::stability::Limit;
+use super::{time_under_catenary, RunSettings, MAX_PANTOGRAPHS};
 use crate::catenary::Modes;
 use crate::error::{invalid, SimError};
 use crate::pantograph::Pantograph;

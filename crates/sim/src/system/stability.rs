@@ -203,27 +203,27 @@ pub(super) fn stability_limit(modes: &Modes, pantographs: &[Pantograph]) -> Limi
         let (limit, real, rate) = pantograph_step_limit(p, inv_mass);
         if limit < best.step {
             let lag = p.actuator_lag();
-            let cause = if real && p.has_lag() && (rate * lag - 1.0).abs() < 0.25 {
-                Cause::ActuatorLag { p: i, lag }
-            } else if real && p.series.is_some() {
-                Cause::SeriesJoint { p: i }
-            } else {
-                let (k, m) =
-                    p.masses()
-                        .iter()
-                        .copied()
-                        .enumerate()
-                        .fold(
-                            (0, f64::INFINITY),
-                            |a, (k, m)| if m < a.1 { (k, m) } else { a },
-                        );
-                Cause::ContactSpring {
-                    p: i,
-                    rate,
-                    mass: p.mass_names().get(k).map_or("?", String::as_str).to_string(),
-                    m,
-                }
-            };
+            let cause =
+                if real && p.has_lag() && (rate * lag - 1.0).abs() < 0.25 {
+                    Cause::ActuatorLag { p: i, lag }
+                } else if real && p.series.is_some() {
+                    Cause::SeriesJoint { p: i }
+                } else {
+                    let (k, m) = p.masses().iter().copied().enumerate().fold(
+                        (0, f64::INFINITY),
+                        |a, (k, m)| if m < a.1 { (k, m) } else { a },
+                    );
+                    Cause::ContactSpring {
+                        p: i,
+                        rate,
+                        mass: p
+                            .mass_names()
+                            .get(k)
+                            .map_or("?", String::as_str)
+                            .to_string(),
+                        m,
+                    }
+                };
             best = Limit { step: limit, cause };
         }
     }
@@ -262,7 +262,11 @@ mod tests {
         for i in 0..=n {
             let angle = a + (b - a) * i as f64 / n as f64;
             let r = rk4_radius(angle);
-            assert_eq!(r.to_bits(), full_scan_radius(angle).to_bits(), "angle {angle}");
+            assert_eq!(
+                r.to_bits(),
+                full_scan_radius(angle).to_bits(),
+                "angle {angle}"
+            );
             nearest = nearest.min(r);
         }
         // The margin the skipped scan relies on.

@@ -1,0 +1,190 @@
+//! The kernels of [`super::ContactBasis::eval_group`]: the sines of a
+//! group of points by their rotation recurrence, and one block column of
+//! coefficients summed at a group's points. Each has a portable form,
+//! generic over [`MulAdd`], and an AVX2 form for [`crate::arith::Fused`]
+//! with the same operations in the same order (so the same bits: the test
+//! `avx2_kernels_keep_the_bits`). A new kernel keeps that pairing.
+
+// Lane loops index several arrays in step; indices say that most plainly.
+#![allow(clippy::needless_range_loop)]
+
+use super::{Block, GROUP, LANES, RESEED};
+use crate::arith::MulAdd;
+
+/// The sines sin((m + 1)θ_p), m < `sines.len() / GROUP`, of a group's
+/// points (θ_p = `theta[p]`, sin and cos of θ_p in `s1`, `c1`; points
+/// past `np` padding with θ = 0) by the rotation recurrence, re-seeded
+/// every [`RESEED`] terms: term m's at `sines[m·GROUP + p]`.
+#[inline(always)]
+pub(super) fn sines_plain(
+    theta: &[f64; GROUP],
+    s1: &[f64; GROUP],
+    c1: &[f64; GROUP],
+    np: usize,
+    sines: &mut [f64],
+) {
+    let mt = sines.len() / GROUP;
+    let (mut s, mut c) = ([0.0; GROUP], [0.0; GROUP]);
+    for m in 0..mt {
+        if m == 0 {
+            // Element by element (volatile: never merged into one wide
+            // load): `sin_cos` stored these one at a time, and a wide
+            // load of narrow stores waits for them to reach the cache.
+            for p in 0..GROUP {
+                // SAFETY: in bounds; reads of plain locals.
+                unsafe {
+                    s[p] = std::ptr::read_volatile(&s1[p]);
+                    c[p] = std::ptr::read_volatile(&c1[p]);
+                }
+            }
+        } else if m % RESEED == 0 {
+            for p in 0..np {
+                (s[p], c[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
+            }
+        } else {
+            for p in 0..GROUP {
+                let next = s[p] * c1[p] + c[p] * s1[p];
+                c[p] = c[p] * c1[p] - s[p] * s1[p];
+                s[p] = next;
+            }
+        }
+        sines[m * GROUP..(m + 1) * GROUP].copy_from_slice(&s);
+    }
+}
+
+/// [`sines_plain`] with the points' values in AVX2 registers (they went
+/// through memory at every term): the same multiplications, additions and
+/// re-seeds in the same order, so the same bits.
+///
+/// # Safety
+/// The processor must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) unsafe fn sines_avx2(
+    theta: &[f64; GROUP],
+    s1: &[f64; GROUP],
+    c1: &[f64; GROUP],
+    np: usize,
+    sines: &mut [f64],
+) {
+    use std::arch::x86_64::*;
+    const H: usize = GROUP / LANES;
+    let mt = sines.len() / GROUP;
+    // From the scalars (not a wide load of values just stored one by one,
+    // which would wait for them to reach the cache).
+    let gather = |v: &[f64; GROUP], h: usize| {
+        _mm256_set_pd(v[4 * h + 3], v[4 * h + 2], v[4 * h + 1], v[4 * h])
+    };
+    let sv: [__m256d; H] = std::array::from_fn(|h| gather(s1, h));
+    let cv: [__m256d; H] = std::array::from_fn(|h| gather(c1, h));
+    let (mut s, mut c) = (sv, cv);
+    let out = sines.as_mut_ptr();
+    for m in 0..mt {
+        if m > 0 && m % RESEED == 0 {
+            let (mut rs, mut rc) = ([0.0; GROUP], [0.0; GROUP]);
+            for h in 0..H {
+                // SAFETY: four f64 each.
+                unsafe {
+                    _mm256_storeu_pd(rs[LANES * h..].as_mut_ptr(), s[h]);
+                    _mm256_storeu_pd(rc[LANES * h..].as_mut_ptr(), c[h]);
+                }
+            }
+            for p in 0..np {
+                (rs[p], rc[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
+            }
+            s = std::array::from_fn(|h| gather(&rs, h));
+            c = std::array::from_fn(|h| gather(&rc, h));
+        } else if m > 0 {
+            for h in 0..H {
+                let next = _mm256_add_pd(_mm256_mul_pd(s[h], cv[h]), _mm256_mul_pd(c[h], sv[h]));
+                c[h] = _mm256_sub_pd(_mm256_mul_pd(c[h], cv[h]), _mm256_mul_pd(s[h], sv[h]));
+                s[h] = next;
+            }
+        }
+        assert!(sines.len() >= (m + 1) * GROUP);
+        for h in 0..H {
+            // SAFETY: in bounds (checked above).
+            unsafe { _mm256_storeu_pd(out.add(m * GROUP + LANES * h), s[h]) };
+        }
+    }
+}
+
+/// One block column of coefficients at [`GROUP`] points: `acc[p] = Σ_t
+/// col[t]·sines[t·stride·GROUP + p]`, t ascending (the AVX2 kernel where
+/// `F` is fused).
+#[inline(always)]
+pub(super) fn group_sums<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize) -> [Block; GROUP] {
+    let mut acc = [[0.0; LANES]; GROUP];
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
+        // (crate::arith).
+        unsafe { column_avx2(col, sines, stride, &mut acc, 1, GROUP) };
+        return acc;
+    }
+    column::<F>(col, sines, stride, &mut acc);
+    acc
+}
+
+/// [`group_sums`]' portable kernel.
+#[inline(always)]
+fn column<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Block; GROUP]) {
+    for (t, c) in col.iter().enumerate() {
+        let r = t * stride * GROUP;
+        let s: &[f64; GROUP] = sines[r..r + GROUP].try_into().unwrap();
+        for p in 0..GROUP {
+            acc[p] = F::scale_add(s[p], *c, acc[p]);
+        }
+    }
+}
+
+/// [`column()`] with fused multiply–adds written as AVX2 intrinsics (the
+/// compiler's own vectorisation of the loop shuffles lanes): the same
+/// operations in the same order, so the same bits. Point p's sums go to
+/// `out[p · step]`, for the first `np` points.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+pub(super) unsafe fn column_avx2(
+    col: &[Block],
+    sines: &[f64],
+    stride: usize,
+    out: &mut [Block],
+    step: usize,
+    np: usize,
+) {
+    use std::arch::x86_64::*;
+    let np = np.min(GROUP);
+    if col.is_empty() || np == 0 {
+        return;
+    }
+    assert!(sines.len() >= ((col.len() - 1) * stride + 1) * GROUP);
+    assert!(out.len() > (np - 1) * step);
+    let mut a = [_mm256_setzero_pd(); GROUP];
+    let s = sines.as_ptr();
+    for (t, c) in col.iter().enumerate() {
+        // SAFETY: in bounds (checked above); unaligned loads.
+        let c = unsafe { _mm256_loadu_pd(c.as_ptr()) };
+        let r = t * stride * GROUP;
+        for p in 0..GROUP {
+            let sp = unsafe { _mm256_broadcast_sd(&*s.add(r + p)) };
+            a[p] = _mm256_fmadd_pd(sp, c, a[p]);
+        }
+    }
+    let o = out.as_mut_ptr();
+    // A whole group's stores unrolled (the sums stay in registers); a
+    // last, partial group's one by one.
+    // SAFETY (both): in bounds (checked above); a block is 4 f64.
+    if np == GROUP {
+        for p in 0..GROUP {
+            unsafe { _mm256_storeu_pd(o.add(p * step).cast(), a[p]) };
+        }
+    } else {
+        for p in 0..np {
+            unsafe { _mm256_storeu_pd(o.add(p * step).cast(), a[p]) };
+        }
+    }
+}
