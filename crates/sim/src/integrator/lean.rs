@@ -28,7 +28,7 @@
 
 use std::sync::Arc;
 
-use super::onepass::{self, update_one, Reduction};
+use super::onepass::{self, update_one, update_two, Reduction};
 use super::stages::pantograph_rk;
 use super::{modal_view, reduce_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
@@ -251,13 +251,7 @@ impl Lean {
             _ => {
                 let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
                 let next = Some(([view(3, 0), view(3, 1)], [view(4, 0), view(4, 1)]));
-                match onepass::update::<F, 2>(&m, next, z, zd, dt, &st.f) {
-                    Some(r) => {
-                        st.red = r;
-                        true
-                    }
-                    None => false,
-                }
+                update_two::<F>(&m, next, z, zd, dt, &st.f, &mut st.red)
             }
         };
         if !carried {

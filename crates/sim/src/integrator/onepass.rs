@@ -31,6 +31,9 @@ use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::system::System;
 
+#[cfg(target_arch = "x86_64")]
+mod pair;
+
 /// The dot products over the modes at a step's start that give every
 /// stage's wire displacement at each of up to two pantographs (see the
 /// module docs for what each is).
@@ -300,6 +303,33 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
 #[inline(always)]
 fn add(a: Block, b: Block) -> Block {
     std::array::from_fn(|l| a[l] + b[l])
+}
+
+/// [`update`] for two pantographs (its AVX2 form where `F` is fused), the
+/// next step's dot products into `out`; whether there were next shapes.
+/// Inlined into its caller, as [`update_one`].
+#[inline(always)]
+pub(super) fn update_two<F: MulAdd>(
+    m: &Modal<2>,
+    next: NextShapes<2>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    h: f64,
+    f: &[[f64; 2]; 4],
+    out: &mut Reduction,
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+        return unsafe { pair::update(m, next, z, zd, h, f, out) };
+    }
+    match update::<F, 2>(m, next, z, zd, h, f) {
+        Some(r) => {
+            *out = r;
+            true
+        }
+        None => false,
+    }
 }
 
 /// [`reduce`] for one pantograph (its AVX2 form where `F` is fused).

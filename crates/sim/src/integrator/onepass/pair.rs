@@ -1,0 +1,174 @@
+//! The one-pass update for two pantographs with fused multiply–adds as
+//! AVX2 intrinsics (the second-pantograph studies): the update of the modes
+//! in one loop, then the next step's twenty-eight dot products in loops of
+//! at most eight sums each, which fit the sixteen vector registers (the
+//! compiler's own form of the generic [`super::update`] holds them all in
+//! one loop and spills most of them at every block). The same operations
+//! in the same order for each value as the generic code with
+//! [`crate::arith::Fused`], so the same bits (the test
+//! `lean_and_general_steps_agree_to_the_bit` runs two-pantograph systems
+//! through this and through the general step).
+
+use std::arch::x86_64::*;
+
+use super::{Modal, NextShapes, Reduction};
+use crate::catenary::basis::Block;
+
+/// # Safety
+/// The processor must have AVX.
+#[inline(always)]
+unsafe fn ld(b: &Block) -> __m256d {
+    // SAFETY: a block is four f64; unaligned load.
+    unsafe { _mm256_loadu_pd(b.as_ptr()) }
+}
+
+/// q − k z − c ż.
+#[inline(always)]
+unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
+    _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q))
+}
+
+/// (v0 + v1) + (v2 + v3), as the generic code adds a sum's lanes.
+#[inline(always)]
+unsafe fn lanes(v: __m256d) -> f64 {
+    // [v0 + v1, v0 + v1, v2 + v3, v2 + v3]
+    let h = _mm256_hadd_pd(v, v);
+    _mm_cvtsd_f64(_mm_add_sd(
+        _mm256_castpd256_pd128(h),
+        _mm256_extractf128_pd::<1>(h),
+    ))
+}
+
+/// [`super::update`] for two pantographs: the update of (z, ż) by `h`
+/// with the stage forces `f`, and, with the next step's shapes, its dot
+/// products into `out` (returns whether there were next shapes).
+///
+/// # Safety
+/// The processor must have AVX2 and FMA. Inlined: a caller compiled for
+/// them gets the intrinsics inline.
+#[inline(always)]
+pub(in crate::integrator) unsafe fn update(
+    m: &Modal<2>,
+    next: NextShapes<2>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    h: f64,
+    f: &[[f64; 2]; 4],
+    out: &mut Reduction,
+) -> bool {
+    let nb = m.k.len();
+    let (z, zd, k, c, q) = (
+        &mut z[..nb],
+        &mut zd[..nb],
+        &m.k[..nb],
+        &m.c[..nb],
+        &m.q[..nb],
+    );
+    let p1 = [&m.p1[0][..nb], &m.p1[1][..nb]];
+    let pm = [&m.pm[0][..nb], &m.pm[1][..nb]];
+    let pe = [&m.pe[0][..nb], &m.pe[1][..nb]];
+    let sp = _mm256_set1_pd;
+    let (h2, hh, h6, hh6) = (sp(0.5 * h), sp(h), sp(h / 6.0), sp(h * h / 6.0));
+    let fv: [[__m256d; 2]; 4] = std::array::from_fn(|s| [sp(f[s][0]), sp(f[s][1])]);
+    // Stage s's acceleration: the free one, then each pantograph's force
+    // on its shape, pantograph 0 first.
+    let force = |s: usize, v: [&[Block]; 2], b: usize, a: __m256d| {
+        // SAFETY: b < nb.
+        let a = _mm256_fmadd_pd(fv[s][0], unsafe { ld(&v[0][b]) }, a);
+        _mm256_fmadd_pd(fv[s][1], unsafe { ld(&v[1][b]) }, a)
+    };
+    for b in 0..nb {
+        let (zb, zdb, kb, cb, qb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]), ld(&q[b]));
+        let a1 = force(0, p1, b, free(qb, kb, cb, zb, zdb));
+        let z2 = _mm256_fmadd_pd(h2, zdb, zb);
+        let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
+        let a2 = force(1, pm, b, free(qb, kb, cb, z2, zd2));
+        let z3 = _mm256_fmadd_pd(h2, zd2, zb);
+        let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
+        let a3 = force(2, pm, b, free(qb, kb, cb, z3, zd3));
+        let z4 = _mm256_fmadd_pd(hh, zd3, zb);
+        let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
+        let a4 = force(3, pe, b, free(qb, kb, cb, z4, zd4));
+        let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
+        let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
+        let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
+        let zdn = _mm256_fmadd_pd(h6, w, zdb);
+        // SAFETY: four f64 each.
+        unsafe {
+            _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
+            _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
+        }
+    }
+    let Some((nm, ne)) = next else {
+        return false;
+    };
+    // The next step's shapes: its start is this step's end.
+    let (n1, nm, ne) = (
+        pe,
+        [&nm[0][..nb], &nm[1][..nb]],
+        [&ne[0][..nb], &ne[1][..nb]],
+    );
+    let zero = _mm256_setzero_pd();
+    // Each pantograph's eight sums with the new state.
+    for p in 0..2 {
+        let mut s = [zero; 8];
+        for b in 0..nb {
+            let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
+            let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
+            let b0 = _mm256_fmadd_pd(kb, zdn, _mm256_mul_pd(cb, a0));
+            let (v1, vm, ve) = (ld(&n1[p][b]), ld(&nm[p][b]), ld(&ne[p][b]));
+            s[0] = _mm256_fmadd_pd(v1, zn, s[0]);
+            s[1] = _mm256_fmadd_pd(vm, zn, s[1]);
+            s[2] = _mm256_fmadd_pd(vm, zdn, s[2]);
+            s[3] = _mm256_fmadd_pd(vm, a0, s[3]);
+            s[4] = _mm256_fmadd_pd(ve, zn, s[4]);
+            s[5] = _mm256_fmadd_pd(ve, zdn, s[5]);
+            s[6] = _mm256_fmadd_pd(ve, a0, s[6]);
+            s[7] = _mm256_fmadd_pd(ve, b0, s[7]);
+        }
+        out.s1[p] = lanes(s[0]);
+        out.m_z[p] = lanes(s[1]);
+        out.m_zd[p] = lanes(s[2]);
+        out.m_a[p] = lanes(s[3]);
+        out.e_z[p] = lanes(s[4]);
+        out.e_zd[p] = lanes(s[5]);
+        out.e_a[p] = lanes(s[6]);
+        out.e_b[p] = lanes(s[7]);
+    }
+    // The products of shapes alone: φm_p·φ1_q and φe_p·φm_q, then
+    // φe_p·(c φ1_q).
+    let (mut m1, mut em) = ([[zero; 2]; 2], [[zero; 2]; 2]);
+    for b in 0..nb {
+        let v1 = [ld(&n1[0][b]), ld(&n1[1][b])];
+        let vm = [ld(&nm[0][b]), ld(&nm[1][b])];
+        let ve = [ld(&ne[0][b]), ld(&ne[1][b])];
+        for p in 0..2 {
+            for q in 0..2 {
+                m1[p][q] = _mm256_fmadd_pd(vm[p], v1[q], m1[p][q]);
+                em[p][q] = _mm256_fmadd_pd(ve[p], vm[q], em[p][q]);
+            }
+        }
+    }
+    let mut ec1 = [[zero; 2]; 2];
+    for b in 0..nb {
+        let cb = ld(&c[b]);
+        let cp1 = [
+            _mm256_mul_pd(cb, ld(&n1[0][b])),
+            _mm256_mul_pd(cb, ld(&n1[1][b])),
+        ];
+        let ve = [ld(&ne[0][b]), ld(&ne[1][b])];
+        for p in 0..2 {
+            for q in 0..2 {
+                ec1[p][q] = _mm256_fmadd_pd(ve[p], cp1[q], ec1[p][q]);
+            }
+        }
+    }
+    for p in 0..2 {
+        for q in 0..2 {
+            out.m_1[p][q] = lanes(m1[p][q]);
+            out.e_m[p][q] = lanes(em[p][q]);
+            out.e_c1[p][q] = lanes(ec1[p][q]);
+        }
+    }
+    true
+}
