@@ -203,29 +203,40 @@ fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
 unsafe fn cross_avx2(c: &[Block], p1: &[Block], pm: &[Block], pe: &[Block]) -> [f64; 3] {
     use std::arch::x86_64::*;
     let nb = c.len();
     let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
-    // SAFETY: a block is four f64; unaligned loads.
-    let ld = |b: &Block| unsafe { _mm256_loadu_pd(b.as_ptr()) };
     let mut s = [_mm256_setzero_pd(); 3];
     for b in 0..nb {
-        let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
-        let cp1 = _mm256_mul_pd(ld(&c[b]), v1);
+        // SAFETY: a block is four f64; unaligned loads.
+        let (v1, vm, ve, cb) = unsafe {
+            (
+                _mm256_loadu_pd(p1[b].as_ptr()),
+                _mm256_loadu_pd(pm[b].as_ptr()),
+                _mm256_loadu_pd(pe[b].as_ptr()),
+                _mm256_loadu_pd(c[b].as_ptr()),
+            )
+        };
+        let cp1 = _mm256_mul_pd(cb, v1);
         s[0] = _mm256_fmadd_pd(vm, v1, s[0]);
         s[1] = _mm256_fmadd_pd(ve, cp1, s[1]);
         s[2] = _mm256_fmadd_pd(ve, vm, s[2]);
     }
-    // (b0 + b1) + (b2 + b3) per sum, as the generic code adds the lanes.
-    s.map(|v| {
-        let pair = _mm_add_pd(
-            _mm256_castpd256_pd128(_mm256_permute4x64_pd::<0b1000>(v)),
-            _mm256_castpd256_pd128(_mm256_permute4x64_pd::<0b1101>(v)),
-        );
-        _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)))
-    })
+    // (b0 + b1) + (b2 + b3) per sum, as the generic code adds the lanes
+    // (no closure here: one would be compiled without AVX2).
+    let mut r = [0.0; 3];
+    for i in 0..3 {
+        // [b0 + b1, b0 + b1, b2 + b3, b2 + b3]
+        let h = _mm256_hadd_pd(s[i], s[i]);
+        r[i] = _mm_cvtsd_f64(_mm_add_sd(
+            _mm256_castpd256_pd128(h),
+            _mm256_extractf128_pd::<1>(h),
+        ));
+    }
+    r
 }
 
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]

@@ -337,9 +337,11 @@ impl ContactBasis {
             let mut f = 0.0;
             for ak in &a {
                 f += ak * wave[r];
+                // r + j < period + cells < 2·period: one subtraction is the
+                // remainder.
                 r += j;
                 if r >= period {
-                    r %= period;
+                    r -= period;
                 }
             }
             best = best.max(f);

@@ -52,9 +52,22 @@ pub(super) fn sines_plain(
     }
 }
 
+/// Points `4h..4h + 4` of `v` in a register, from the scalars (not a wide
+/// load of values just stored one by one, which would wait for them to
+/// reach the cache).
+///
+/// # Safety
+/// The processor must have AVX.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn quad(v: &[f64; GROUP], h: usize) -> std::arch::x86_64::__m256d {
+    std::arch::x86_64::_mm256_set_pd(v[4 * h + 3], v[4 * h + 2], v[4 * h + 1], v[4 * h])
+}
+
 /// [`sines_plain`] with the points' values in AVX2 registers (they went
 /// through memory at every term): the same multiplications, additions and
-/// re-seeds in the same order, so the same bits.
+/// re-seeds in the same order, so the same bits. (No closures or array
+/// maps over intrinsics here: those may be compiled without AVX2.)
 ///
 /// # Safety
 /// The processor must have AVX2.
@@ -68,21 +81,15 @@ pub(super) unsafe fn sines_avx2(
     sines: &mut [f64],
 ) {
     use std::arch::x86_64::*;
-    const H: usize = GROUP / LANES;
+    const _: () = assert!(GROUP == 2 * LANES);
     let mt = sines.len() / GROUP;
-    // From the scalars (not a wide load of values just stored one by one,
-    // which would wait for them to reach the cache).
-    let gather = |v: &[f64; GROUP], h: usize| {
-        _mm256_set_pd(v[4 * h + 3], v[4 * h + 2], v[4 * h + 1], v[4 * h])
-    };
-    let sv: [__m256d; H] = std::array::from_fn(|h| gather(s1, h));
-    let cv: [__m256d; H] = std::array::from_fn(|h| gather(c1, h));
+    let (sv, cv) = ([quad(s1, 0), quad(s1, 1)], [quad(c1, 0), quad(c1, 1)]);
     let (mut s, mut c) = (sv, cv);
     let out = sines.as_mut_ptr();
     for m in 0..mt {
         if m > 0 && m % RESEED == 0 {
             let (mut rs, mut rc) = ([0.0; GROUP], [0.0; GROUP]);
-            for h in 0..H {
+            for h in 0..2 {
                 // SAFETY: four f64 each.
                 unsafe {
                     _mm256_storeu_pd(rs[LANES * h..].as_mut_ptr(), s[h]);
@@ -92,17 +99,16 @@ pub(super) unsafe fn sines_avx2(
             for p in 0..np {
                 (rs[p], rc[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
             }
-            s = std::array::from_fn(|h| gather(&rs, h));
-            c = std::array::from_fn(|h| gather(&rc, h));
+            (s, c) = ([quad(&rs, 0), quad(&rs, 1)], [quad(&rc, 0), quad(&rc, 1)]);
         } else if m > 0 {
-            for h in 0..H {
+            for h in 0..2 {
                 let next = _mm256_add_pd(_mm256_mul_pd(s[h], cv[h]), _mm256_mul_pd(c[h], sv[h]));
                 c[h] = _mm256_sub_pd(_mm256_mul_pd(c[h], cv[h]), _mm256_mul_pd(s[h], sv[h]));
                 s[h] = next;
             }
         }
         assert!(sines.len() >= (m + 1) * GROUP);
-        for h in 0..H {
+        for h in 0..2 {
             // SAFETY: in bounds (checked above).
             unsafe { _mm256_storeu_pd(out.add(m * GROUP + LANES * h), s[h]) };
         }
