@@ -93,6 +93,10 @@ pub struct PathShapes {
     /// one-pass step's φm·φ1, φe·(cφ1), φe·φm: `integrator/onepass.rs`),
     /// summed as the step's pass would sum them; empty otherwise.
     cross: Vec<[f64; 3]>,
+    /// With two pantographs, each step's twelve products of shapes alone
+    /// (`integrator::onepass::pair_shape_products`, where the processor
+    /// has FMA); empty otherwise.
+    cross_two: Vec<[f64; 12]>,
 }
 
 impl PathShapes {
@@ -108,9 +112,16 @@ impl PathShapes {
         &self.cross
     }
 
+    /// Step k's products of shapes alone (two pantographs; see `cross_two`).
+    #[inline(always)]
+    pub(crate) fn cross_two(&self) -> &[[f64; 12]] {
+        &self.cross_two
+    }
+
     fn bytes(&self) -> usize {
         self.data.len() * std::mem::size_of::<Block>()
             + self.cross.len() * std::mem::size_of::<[f64; 3]>()
+            + self.cross_two.len() * std::mem::size_of::<[f64; 12]>()
     }
 }
 
@@ -247,10 +258,32 @@ unsafe fn fill_fused(
     sines: &mut [f64],
     out: &mut [Block],
     cross: &mut Vec<[f64; 3]>,
+    cross_two: &mut Vec<[f64; 12]>,
 ) {
     fill::<crate::arith::Fused>(sys, 0, count, xs, sines, out);
-    if sys.pantographs.len() == 1 {
-        cross_products::<crate::arith::Fused>(sys, out, cross);
+    match sys.pantographs.len() {
+        1 => cross_products::<crate::arith::Fused>(sys, out, cross),
+        #[cfg(target_arch = "x86_64")]
+        2 => {
+            let w = sys.modes.basis().width();
+            let nb = crate::catenary::basis::blocks_for(sys.n_modes());
+            let c = &sys.damping[..nb];
+            // Point i, pantograph p's shapes.
+            let at = |i: usize, p: usize| &out[(2 * i + p) * w..][..nb];
+            for k in 0..sys.steps {
+                let (j, m, e) = (2 * k, 2 * k + 1, 2 * k + 2);
+                // SAFETY: this function runs with AVX2 and FMA.
+                cross_two.push(unsafe {
+                    crate::integrator::pair_shape_products(
+                        c,
+                        [at(j, 0), at(j, 1)],
+                        [at(m, 0), at(m, 1)],
+                        [at(e, 0), at(e, 1)],
+                    )
+                });
+            }
+        }
+        _ => {}
     }
 }
 
@@ -276,16 +309,32 @@ pub(crate) fn shared(sys: &System) -> Option<Arc<PathShapes>> {
     let mut sines = vec![0.0; basis.scratch_len()];
     // (Reserved: a run allocates as often whatever its length.)
     let mut cross = Vec::with_capacity(if n_p == 1 { sys.steps } else { 0 });
+    let mut cross_two = Vec::with_capacity(if n_p == 2 { sys.steps } else { 0 });
     if crate::arith::has_fma() {
         // SAFETY: the processor has what `fill_fused` is compiled for.
-        unsafe { fill_fused(sys, points, &mut xs, &mut sines, &mut data, &mut cross) };
+        unsafe {
+            fill_fused(
+                sys,
+                points,
+                &mut xs,
+                &mut sines,
+                &mut data,
+                &mut cross,
+                &mut cross_two,
+            )
+        };
     } else {
         fill::<crate::arith::Plain>(sys, 0, points, &mut xs, &mut sines, &mut data);
         if n_p == 1 {
             cross_products::<crate::arith::Plain>(sys, &data, &mut cross);
         }
     }
-    let path = Arc::new(PathShapes { key, data, cross });
+    let path = Arc::new(PathShapes {
+        key,
+        data,
+        cross,
+        cross_two,
+    });
     if let Ok(mut c) = cache.lock() {
         if !c.iter().any(|p| p.key == path.key) {
             c.push(path.clone());

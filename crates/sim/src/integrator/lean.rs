@@ -251,7 +251,8 @@ impl Lean {
             _ => {
                 let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
                 let next = Some(([view(3, 0), view(3, 1)], [view(4, 0), view(4, 1)]));
-                update_two::<F>(&m, next, z, zd, dt, &st.f, &mut st.red)
+                let shapes = self.path.cross_two().get(k + 1);
+                update_two::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red)
             }
         };
         if !carried {

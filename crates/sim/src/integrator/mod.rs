@@ -66,6 +66,8 @@ pub(crate) use lean::LeanStep;
 mod points;
 mod stages;
 
+#[cfg(target_arch = "x86_64")]
+pub(crate) use onepass::pair_shape_products;
 use onepass::{modal_view, reduce_one, update_one};
 use points::{dropper_stage, slack_droppers, Shapes, StagePoint};
 

@@ -33,6 +33,8 @@ use crate::system::System;
 
 #[cfg(target_arch = "x86_64")]
 mod pair;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use pair::shape_products as pair_shape_products;
 
 /// The dot products over the modes at a step's start that give every
 /// stage's wire displacement at each of up to two pantographs (see the
@@ -305,10 +307,12 @@ fn add(a: Block, b: Block) -> Block {
     std::array::from_fn(|l| a[l] + b[l])
 }
 
-/// [`update`] for two pantographs (its AVX2 form where `F` is fused), the
-/// next step's dot products into `out`; whether there were next shapes.
-/// Inlined into its caller, as [`update_one`].
+/// [`update`] for two pantographs (its AVX2 form where `F` is fused, which
+/// takes the next step's products of shapes alone, `shapes`, where the
+/// path has them), the next step's dot products into `out`; whether there
+/// were next shapes. Inlined into its caller, as [`update_one`].
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn update_two<F: MulAdd>(
     m: &Modal<2>,
     next: NextShapes<2>,
@@ -316,13 +320,15 @@ pub(super) fn update_two<F: MulAdd>(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
+    shapes: Option<&[f64; 12]>,
     out: &mut Reduction,
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     if F::FUSED {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { pair::update(m, next, z, zd, h, f, out) };
+        return unsafe { pair::update(m, next, z, zd, h, f, shapes, out) };
     }
+    let _ = shapes;
     match update::<F, 2>(m, next, z, zd, h, f) {
         Some(r) => {
             *out = r;

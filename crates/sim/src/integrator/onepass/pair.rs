@@ -52,12 +52,14 @@ unsafe fn lanes(v: __m256d) -> f64 {
 
 /// [`super::update`] for two pantographs: the update of (z, ż) by `h`
 /// with the stage forces `f`, and, with the next step's shapes, its dot
-/// products into `out` (returns whether there were next shapes).
+/// products into `out` (returns whether there were next shapes); `shapes`:
+/// the next step's [`shape_products`], if the path has them.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA. Inlined: a caller compiled for
 /// them gets the intrinsics inline.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(in crate::integrator) unsafe fn update(
     m: &Modal<2>,
     next: NextShapes<2>,
@@ -65,6 +67,7 @@ pub(in crate::integrator) unsafe fn update(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
+    shapes: Option<&[f64; 12]>,
     out: &mut Reduction,
 ) -> bool {
     let nb = m.k.len();
@@ -146,8 +149,44 @@ pub(in crate::integrator) unsafe fn update(
         out.e_a[p] = lanes(s[6]);
         out.e_b[p] = lanes(s[7]);
     }
-    // The products of shapes alone: φm_p·φ1_q and φe_p·φm_q, then
-    // φe_p·(c φ1_q).
+    let given = match shapes {
+        Some(g) => *g,
+        None => shape_products(c, n1, nm, ne),
+    };
+    for p in 0..2 {
+        for q in 0..2 {
+            out.m_1[p][q] = given[2 * p + q];
+            out.e_c1[p][q] = given[4 + 2 * p + q];
+            out.e_m[p][q] = given[8 + 2 * p + q];
+        }
+    }
+    true
+}
+
+/// The twelve products of two pantographs' shapes alone for a step whose
+/// shapes are `n1`, `nm`, `ne` at its start, middle and end (`c`: the
+/// modes' 2ζω): φm_p·φ1_q, then φe_p·(c φ1_q), then φe_p·φm_q, each at
+/// `2p + q` of its four. The path computes them once per run
+/// ([`crate::path::PathShapes`]), this pass where it has not.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn shape_products(
+    c: &[Block],
+    n1: [&[Block]; 2],
+    nm: [&[Block]; 2],
+    ne: [&[Block]; 2],
+) -> [f64; 12] {
+    let nb = c.len();
+    let (n1, nm, ne) = (
+        [&n1[0][..nb], &n1[1][..nb]],
+        [&nm[0][..nb], &nm[1][..nb]],
+        [&ne[0][..nb], &ne[1][..nb]],
+    );
+    let zero = _mm256_setzero_pd();
+    // φm_p·φ1_q and φe_p·φm_q in one loop, φe_p·(c φ1_q) in another (each
+    // fits the registers).
     let (mut m1, mut em) = ([[zero; 2]; 2], [[zero; 2]; 2]);
     for b in 0..nb {
         let v1 = [ld(&n1[0][b]), ld(&n1[1][b])];
@@ -174,12 +213,13 @@ pub(in crate::integrator) unsafe fn update(
             }
         }
     }
+    let mut r = [0.0; 12];
     for p in 0..2 {
         for q in 0..2 {
-            out.m_1[p][q] = lanes(m1[p][q]);
-            out.e_m[p][q] = lanes(em[p][q]);
-            out.e_c1[p][q] = lanes(ec1[p][q]);
+            r[2 * p + q] = lanes(m1[p][q]);
+            r[4 + 2 * p + q] = lanes(ec1[p][q]);
+            r[8 + 2 * p + q] = lanes(em[p][q]);
         }
     }
-    true
+    r
 }
