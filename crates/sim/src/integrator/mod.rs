@@ -24,14 +24,17 @@
 //! The driver's own steps for one or two pantographs (`integrator/lean.rs`:
 //! the thesis's systems, every search over them) are the one-pass step
 //! with what is fixed for the run looked up once, plain two-mass
-//! pantographs' stages kept as values, and the products of shapes alone
-//! taken from the path ([`crate::path`]): the same operations in the
-//! same order, so the same bits as the step here (the test
-//! `lean_and_general_steps_agree_to_the_bit`). What decides a step's
-//! speed there is less its instruction count than its chain of
-//! dependent operations (contact force → acceleration → next stage), so
-//! it avoids divisions on that chain (the pantograph multiplies by 1/m)
-//! and round trips through memory.
+//! pantographs' stages kept as values, the products of shapes alone
+//! taken from the path ([`crate::path`]), and the pass over the modes as
+//! AVX2 intrinsics for two pantographs too (`integrator/onepass/pair.rs`):
+//! the same operations in the same order, so the same bits as the step
+//! here (the test `lean_and_general_steps_agree_to_the_bit`). A step's
+//! speed there is set both by its instruction count (about 1,100 at
+//! M = 20, run at about five per cycle: leaving out the contact monitor's
+//! sixty or so makes it 6 % faster) and by its chain of dependent
+//! operations (contact force → acceleration → next stage → the next
+//! step's first wire height), so it avoids divisions on that chain (the
+//! pantograph multiplies by 1/m) and round trips through memory.
 //!
 //! The mode shapes at the stages' positions are not interpolated: they are
 //! the sine series evaluated exactly at the points of the run's path,
