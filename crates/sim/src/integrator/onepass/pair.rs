@@ -11,33 +11,9 @@
 
 use std::arch::x86_64::*;
 
+use super::avx2::{forces, free, ld, rk4_block, Steps};
 use super::{Modal, NextShapes, Reduction};
 use crate::catenary::basis::Block;
-
-/// # Safety
-/// The processor must have AVX.
-#[inline(always)]
-unsafe fn ld(b: &Block) -> __m256d {
-    // SAFETY: a block is four f64; unaligned load.
-    unsafe { _mm256_loadu_pd(b.as_ptr()) }
-}
-
-/// q − k z − c ż.
-#[inline(always)]
-unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
-    _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q))
-}
-
-/// A stage's acceleration at block `b`: the free one `a`, then each
-/// pantograph's force `fv[p]` on its shape `v[p]`, pantograph 0 first.
-///
-/// # Safety
-/// The processor must have AVX2 and FMA; `b` in bounds of both shapes.
-#[inline(always)]
-unsafe fn force(fv: [__m256d; 2], v: [&[Block]; 2], b: usize, a: __m256d) -> __m256d {
-    let a = _mm256_fmadd_pd(fv[0], unsafe { ld(&v[0][b]) }, a);
-    _mm256_fmadd_pd(fv[1], unsafe { ld(&v[1][b]) }, a)
-}
 
 /// (v0 + v1) + (v2 + v3), as the generic code adds a sum's lanes.
 #[inline(always)]
@@ -81,34 +57,17 @@ pub(in crate::integrator) unsafe fn update(
     let p1 = [&m.p1[0][..nb], &m.p1[1][..nb]];
     let pm = [&m.pm[0][..nb], &m.pm[1][..nb]];
     let pe = [&m.pe[0][..nb], &m.pe[1][..nb]];
-    let sp = _mm256_set1_pd;
-    let (h2, hh, h6, hh6) = (sp(0.5 * h), sp(h), sp(h / 6.0), sp(h * h / 6.0));
-    // (No closures or array maps over intrinsics here: those may be
-    // compiled without AVX2.)
-    let fv: [[__m256d; 2]; 4] = [
-        [sp(f[0][0]), sp(f[0][1])],
-        [sp(f[1][0]), sp(f[1][1])],
-        [sp(f[2][0]), sp(f[2][1])],
-        [sp(f[3][0]), sp(f[3][1])],
-    ];
+    let steps = Steps::new(h);
+    let fv = forces::<2>(f);
     for b in 0..nb {
-        let (zb, zdb, kb, cb, qb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]), ld(&q[b]));
-        let a1 = force(fv[0], p1, b, free(qb, kb, cb, zb, zdb));
-        let z2 = _mm256_fmadd_pd(h2, zdb, zb);
-        let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
-        let a2 = force(fv[1], pm, b, free(qb, kb, cb, z2, zd2));
-        let z3 = _mm256_fmadd_pd(h2, zd2, zb);
-        let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
-        let a3 = force(fv[2], pm, b, free(qb, kb, cb, z3, zd3));
-        let z4 = _mm256_fmadd_pd(hh, zd3, zb);
-        let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
-        let a4 = force(fv[3], pe, b, free(qb, kb, cb, z4, zd4));
-        let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
-        let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
-        let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
-        let zdn = _mm256_fmadd_pd(h6, w, zdb);
-        // SAFETY: four f64 each.
+        // SAFETY: b < nb of every slice.
         unsafe {
+            let shapes = [
+                [ld(&p1[0][b]), ld(&p1[1][b])],
+                [ld(&pm[0][b]), ld(&pm[1][b])],
+                [ld(&pe[0][b]), ld(&pe[1][b])],
+            ];
+            let (zn, zdn) = rk4_block(&steps, &fv, shapes, [&z[b], &zd[b], &k[b], &c[b], &q[b]]);
             _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
             _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
         }

@@ -1,0 +1,302 @@
+//! The one-pass step for one pantograph with fused multiply–adds, written
+//! as AVX2 intrinsics: the compiler's own vectorisation of the generic
+//! [`crate::integrator::onepass::reduce`] and
+//! [`crate::integrator::onepass::update`] splits the blocks and spills its
+//! eleven sums.
+//! The same operations in the same order as the generic code with
+//! [`crate::arith::Fused`], so the same bits.
+
+use std::arch::x86_64::*;
+
+use super::{Modal, Reduction};
+use crate::catenary::basis::Block;
+
+#[inline(always)]
+pub(super) unsafe fn ld(b: &Block) -> __m256d {
+    // SAFETY: a block is four f64; unaligned load.
+    unsafe { _mm256_loadu_pd(b.as_ptr()) }
+}
+
+/// The lane sums (x0 + x1) + (x2 + x3) and (y0 + y1) + (y2 + y3) of two
+/// vectors, in registers: the same additions in the same order as the
+/// generic code's, so the same bits.
+///
+/// # Safety
+/// The processor must have AVX2.
+#[inline(always)]
+unsafe fn hsum2(x: __m256d, y: __m256d) -> (f64, f64) {
+    // [x0 + x1, y0 + y1, x2 + x3, y2 + y3], then the halves added.
+    let h = _mm256_hadd_pd(x, y);
+    let s = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
+    (_mm_cvtsd_f64(s), _mm_cvtsd_f64(_mm_unpackhi_pd(s, s)))
+}
+
+/// The eleven sums of [`Reduction`] for one pantograph.
+struct Sums([__m256d; 11]);
+
+impl Sums {
+    #[inline(always)]
+    unsafe fn new() -> Self {
+        Sums([_mm256_setzero_pd(); 11])
+    }
+
+    /// As `super::Sums::add` for one pantograph; without the three
+    /// products of shapes alone where `SHAPES` is false (they are the
+    /// path's: `crate::path::PathShapes::cross`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    unsafe fn add<const SHAPES: bool>(
+        &mut self,
+        z: __m256d,
+        zd: __m256d,
+        a0: __m256d,
+        k: __m256d,
+        c: __m256d,
+        p1: __m256d,
+        pm: __m256d,
+        pe: __m256d,
+    ) {
+        let s = &mut self.0;
+        let b0 = _mm256_fmadd_pd(k, zd, _mm256_mul_pd(c, a0));
+        s[0] = _mm256_fmadd_pd(p1, z, s[0]);
+        s[1] = _mm256_fmadd_pd(pm, z, s[1]);
+        s[2] = _mm256_fmadd_pd(pm, zd, s[2]);
+        s[3] = _mm256_fmadd_pd(pm, a0, s[3]);
+        s[4] = _mm256_fmadd_pd(pe, z, s[4]);
+        s[5] = _mm256_fmadd_pd(pe, zd, s[5]);
+        s[6] = _mm256_fmadd_pd(pe, a0, s[6]);
+        s[7] = _mm256_fmadd_pd(pe, b0, s[7]);
+        if SHAPES {
+            s[8] = _mm256_fmadd_pd(pm, p1, s[8]);
+            s[9] = _mm256_fmadd_pd(pe, _mm256_mul_pd(c, p1), s[9]);
+            s[10] = _mm256_fmadd_pd(pe, pm, s[10]);
+        }
+    }
+
+    /// # Safety
+    /// The processor must have AVX2.
+    #[inline(always)]
+    unsafe fn finish(&self) -> Reduction {
+        let s = &self.0;
+        let mut r = Reduction::default();
+        (r.s1[0], r.m_z[0]) = hsum2(s[0], s[1]);
+        (r.m_zd[0], r.m_a[0]) = hsum2(s[2], s[3]);
+        (r.e_z[0], r.e_zd[0]) = hsum2(s[4], s[5]);
+        (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
+        (r.m_1[0][0], r.e_c1[0][0]) = hsum2(s[8], s[9]);
+        (r.e_m[0][0], _) = hsum2(s[10], s[10]);
+        r
+    }
+
+    /// [`Sums::finish`] with the products of shapes alone given.
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
+    #[inline(always)]
+    unsafe fn finish_with(&self, [m_1, e_c1, e_m]: [f64; 3]) -> Reduction {
+        let s = &self.0;
+        let mut r = Reduction::default();
+        (r.s1[0], r.m_z[0]) = hsum2(s[0], s[1]);
+        (r.m_zd[0], r.m_a[0]) = hsum2(s[2], s[3]);
+        (r.e_z[0], r.e_zd[0]) = hsum2(s[4], s[5]);
+        (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
+        (r.m_1[0][0], r.e_c1[0][0], r.e_m[0][0]) = (m_1, e_c1, e_m);
+        r
+    }
+}
+
+/// The step's multiples of h in registers: h/2, h, h/6, h²/6.
+pub(super) struct Steps([__m256d; 4]);
+
+impl Steps {
+    /// # Safety
+    /// The processor must have AVX.
+    #[inline(always)]
+    pub(super) unsafe fn new(h: f64) -> Self {
+        Steps([
+            _mm256_set1_pd(0.5 * h),
+            _mm256_set1_pd(h),
+            _mm256_set1_pd(h / 6.0),
+            _mm256_set1_pd(h * h / 6.0),
+        ])
+    }
+}
+
+/// The stage forces of `NP` pantographs in registers: stage s,
+/// pantograph p at `[s][p]`.
+///
+/// # Safety
+/// The processor must have AVX.
+#[inline(always)]
+pub(super) unsafe fn forces<const NP: usize>(f: &[[f64; 2]; 4]) -> [[__m256d; NP]; 4] {
+    // (No closures or array maps over intrinsics: those may be compiled
+    // without AVX2.)
+    let mut v = [[_mm256_setzero_pd(); NP]; 4];
+    for s in 0..4 {
+        for p in 0..NP {
+            v[s][p] = _mm256_set1_pd(f[s][p]);
+        }
+    }
+    v
+}
+
+/// One block's RK4 update (the new z and ż) from its `[z, ż, k, c, q]`,
+/// with the stage forces `fv` of `NP` pantographs on their shapes at the
+/// step's start, middle and end (`shapes[0..3][p]`): each stage's
+/// acceleration is the free one plus each pantograph's force on its
+/// shape, pantograph 0 first, as in `super::update`.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+pub(super) unsafe fn rk4_block<const NP: usize>(
+    Steps([h2, hh, h6, hh6]): &Steps,
+    fv: &[[__m256d; NP]; 4],
+    shapes: [[__m256d; NP]; 3],
+    [z, zd, k, c, q]: [&Block; 5],
+) -> (__m256d, __m256d) {
+    let (h2, hh, h6, hh6) = (*h2, *hh, *h6, *hh6);
+    let [v1, vm, ve] = shapes;
+    let (zb, zdb, kb, cb, qb) = (ld(z), ld(zd), ld(k), ld(c), ld(q));
+    let a1 = forced(&fv[0], &v1, free(qb, kb, cb, zb, zdb));
+    let z2 = _mm256_fmadd_pd(h2, zdb, zb);
+    let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
+    let a2 = forced(&fv[1], &vm, free(qb, kb, cb, z2, zd2));
+    let z3 = _mm256_fmadd_pd(h2, zd2, zb);
+    let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
+    let a3 = forced(&fv[2], &vm, free(qb, kb, cb, z3, zd3));
+    let z4 = _mm256_fmadd_pd(hh, zd3, zb);
+    let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
+    let a4 = forced(&fv[3], &ve, free(qb, kb, cb, z4, zd4));
+    let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
+    let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
+    let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
+    (zn, _mm256_fmadd_pd(h6, w, zdb))
+}
+
+/// `a` plus each pantograph's force `f[p]` on its shape `v[p]`, pantograph
+/// 0 first (a function, not a closure: see [`forces`]).
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn forced<const NP: usize>(f: &[__m256d; NP], v: &[__m256d; NP], mut a: __m256d) -> __m256d {
+    for p in 0..NP {
+        a = _mm256_fmadd_pd(f[p], v[p], a);
+    }
+    a
+}
+
+/// q − k z − c ż.
+#[inline(always)]
+pub(super) unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
+    _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q))
+}
+
+/// [`super::reduce`] for one pantograph.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn reduce(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reduction {
+    let nb = m.k.len();
+    let (z, zd, c, q) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.q[..nb]);
+    let (p1, pm, pe) = (&m.p1[0][..nb], &m.pm[0][..nb], &m.pe[0][..nb]);
+    let mut s = Sums::new();
+    for b in 0..nb {
+        let (zb, zdb, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&m.k[b]), ld(&c[b]));
+        let a0 = free(ld(&q[b]), kb, cb, zb, zdb);
+        s.add::<true>(zb, zdb, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+    }
+    // SAFETY: this function runs with AVX2.
+    unsafe { s.finish() }
+}
+
+/// [`super::update`] for one pantograph, the next step's dot products
+/// into `out` (returns whether there were next shapes); `shapes`: the
+/// next step's products of shapes alone, if the path has them (else
+/// they are summed here, to the same bits).
+///
+/// # Safety
+/// The processor must have AVX2 and FMA. Inlined: a caller compiled
+/// for them gets the intrinsics inline (elsewhere they are calls).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn update(
+    m: &Modal<1>,
+    next: super::NextShapes<1>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    h: f64,
+    f: &[[f64; 2]; 4],
+    shapes: Option<[f64; 3]>,
+    out: &mut Reduction,
+) -> bool {
+    let nb = m.k.len();
+    let (z, zd, k, c, q) = (
+        &mut z[..nb],
+        &mut zd[..nb],
+        &m.k[..nb],
+        &m.c[..nb],
+        &m.q[..nb],
+    );
+    let (p1, pm, pe) = (&m.p1[0][..nb], &m.pm[0][..nb], &m.pe[0][..nb]);
+    let (nm, ne) = match next {
+        Some((a, b)) => (&a[0][..nb], &b[0][..nb]),
+        None => (pm, pe),
+    };
+    let steps = Steps::new(h);
+    let fv = forces::<1>(f);
+    for b in 0..nb {
+        // SAFETY: b < nb of every slice.
+        unsafe {
+            let shapes = [[ld(&p1[b])], [ld(&pm[b])], [ld(&pe[b])]];
+            let (zn, zdn) = rk4_block(&steps, &fv, shapes, [&z[b], &zd[b], &k[b], &c[b], &q[b]]);
+            _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
+            _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
+        }
+    }
+    if next.is_none() {
+        return false;
+    }
+    // The next step's sums in a second pass over the new state (still
+    // in the L1 cache): apart, each loop's values fit the sixteen
+    // vector registers, where together they spilled eight sums to the
+    // stack in every block. The same operations in the same order.
+    let state = [&z[..], &zd[..], k, c, q, pe, nm, ne];
+    // Written in place: a caller's wide copy of a returned value would
+    // wait for its narrow stores to reach the cache.
+    // SAFETY (both): this function runs with AVX2 and FMA.
+    *out = match shapes {
+        Some(given) => unsafe { next_sums::<false>(state).finish_with(given) },
+        None => unsafe { next_sums::<true>(state).finish() },
+    };
+    true
+}
+
+/// The next step's sums over the new state: `[z, ż, k, c, q, φ1, φm,
+/// φe]` (the next step's shapes), with the products of shapes alone
+/// where `SHAPES`.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn next_sums<const SHAPES: bool>([z, zd, k, c, q, p1, pm, pe]: [&[Block]; 8]) -> Sums {
+    let nb = z.len();
+    let (zd, k, c, q, p1, pm, pe) = (
+        &zd[..nb],
+        &k[..nb],
+        &c[..nb],
+        &q[..nb],
+        &p1[..nb],
+        &pm[..nb],
+        &pe[..nb],
+    );
+    let mut s = Sums::new();
+    for b in 0..nb {
+        let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
+        let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
+        s.add::<SHAPES>(zn, zdn, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+    }
+    s
+}
