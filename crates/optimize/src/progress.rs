@@ -7,6 +7,7 @@
 //! ([`Progress::cancelled`]).
 
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -38,6 +39,9 @@ impl Progress for NoProgress {}
 #[derive(Debug)]
 pub struct TerminalProgress {
     bar: ProgressBar,
+    /// The best cost last shown (its bits): the message is formatted only
+    /// when it changes (a search evaluates thousands of points a second).
+    shown: AtomicU64,
 }
 
 impl TerminalProgress {
@@ -49,7 +53,10 @@ impl TerminalProgress {
             ProgressBar::new_spinner()
         };
         bar.enable_steady_tick(Duration::from_millis(200));
-        TerminalProgress { bar }
+        TerminalProgress {
+            bar,
+            shown: AtomicU64::new(f64::NAN.to_bits()),
+        }
     }
 }
 
@@ -76,6 +83,11 @@ impl Progress for TerminalProgress {
 
     fn evaluated(&self, best: f64) {
         self.bar.inc(1);
+        if self.bar.is_hidden()
+            || self.shown.swap(best.to_bits(), Ordering::Relaxed) == best.to_bits()
+        {
+            return;
+        }
         self.bar.set_message(format!("{best:.4}"));
     }
 
