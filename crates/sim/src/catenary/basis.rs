@@ -326,28 +326,43 @@ impl ContactBasis {
                 a[m + n + 2] -= v;
             }
         }
-        let cells = 32 * mt.max(4);
-        let period = 2 * cells;
-        let wave: Vec<f64> = (0..period)
-            .map(|r| (std::f64::consts::PI * r as f64 / cells as f64).cos())
-            .collect();
-        let mut best = 0.0f64;
-        for j in 0..=cells {
-            let mut r = 0usize;
-            let mut f = 0.0;
-            for ak in &a {
-                f += ak * wave[r];
-                // r + j < period + cells < 2·period: one subtraction is the
-                // remainder.
-                r += j;
-                if r >= period {
-                    r -= period;
+        grid_max(&a, 32 * mt.max(4))
+    }
+}
+
+/// max(0, max over j = 0..=cells of Σ_k a_k cos(πkj/cells)), the cosines
+/// from one period of cos(πr/cells).
+fn grid_max(a: &[f64], cells: usize) -> f64 {
+    let period = 2 * cells;
+    let wave: Vec<f64> = (0..period)
+        .map(|r| (std::f64::consts::PI * r as f64 / cells as f64).cos())
+        .collect();
+    let mut best = 0.0f64;
+    // Four nodes at a time: their sums are independent chains, which
+    // pipeline (each node's terms are still added in order).
+    const NODES: usize = 4;
+    for j0 in (0..=cells).step_by(NODES) {
+        let n = (cells + 1 - j0).min(NODES);
+        // (Past the last node: the last node again.)
+        let js: [usize; NODES] = std::array::from_fn(|i| j0 + i.min(n - 1));
+        let mut r = [0usize; NODES];
+        let mut f = [0.0; NODES];
+        for ak in a {
+            for i in 0..NODES {
+                f[i] += ak * wave[r[i]];
+                // r + j < period + cells < 2·period: one subtraction is
+                // the remainder.
+                r[i] += js[i];
+                if r[i] >= period {
+                    r[i] -= period;
                 }
             }
-            best = best.max(f);
         }
-        best
+        for &fi in &f[..n] {
+            best = best.max(fi);
+        }
     }
+    best
 }
 
 /// [`ContactBasis::eval_group`] at one point, fused.
@@ -474,6 +489,58 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// [`grid_max`] as first written: one node at a time.
+    fn grid_max_one_by_one(a: &[f64], cells: usize) -> f64 {
+        let period = 2 * cells;
+        let wave: Vec<f64> = (0..period)
+            .map(|r| (std::f64::consts::PI * r as f64 / cells as f64).cos())
+            .collect();
+        let mut best = 0.0f64;
+        for j in 0..=cells {
+            let (mut r, mut f) = (0usize, 0.0);
+            for ak in a {
+                f += ak * wave[r];
+                r = (r + j) % period;
+            }
+            best = best.max(f);
+        }
+        best
+    }
+
+    /// The largest inverse effective mass on the grid: [`grid_max`] gives
+    /// the one-node-at-a-time loop's value to the bit, and the maximum of
+    /// Σφ_i² evaluated directly at the grid's nodes to rounding.
+    #[test]
+    fn max_sum_of_squares_is_the_grid_maximum() {
+        for (m, modes) in [(4, 3), (20, 7), (PARITY_FROM + 5, 10)] {
+            let a: Vec<f64> = (0..2 * m + 1)
+                .map(|k| ((k * 7) as f64 * 0.31).sin())
+                .collect();
+            let cells = 32 * m;
+            assert_eq!(
+                grid_max(&a, cells).to_bits(),
+                grid_max_one_by_one(&a, cells).to_bits()
+            );
+            let l = 196.6;
+            let amplitudes = DMatrix::from_fn(2 * m, modes, |r, i| {
+                ((r * 3 + i * 5) as f64 * 0.21).cos() / (1 + r % m) as f64
+            });
+            let basis = ContactBasis::new(&amplitudes, m, l, None);
+            let direct = (0..=cells)
+                .map(|j| {
+                    basis
+                        .at(j as f64 * l / cells as f64)
+                        .0
+                        .iter()
+                        .map(|p| p * p)
+                        .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            let got = basis.max_sum_of_squares(&amplitudes);
+            approx::assert_relative_eq!(got, direct, max_relative = 1e-12);
         }
     }
 
