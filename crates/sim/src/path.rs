@@ -94,7 +94,7 @@ pub struct PathShapes {
     /// summed as the step's pass would sum them; empty otherwise.
     cross: Vec<[f64; 3]>,
     /// With two pantographs, each step's twelve products of shapes alone
-    /// (`integrator::onepass::pair_shape_products`, where the processor
+    /// (`integrator::onepass::two_shape_products`, where the processor
     /// has FMA); empty otherwise.
     cross_two: Vec<[f64; 12]>,
 }
@@ -188,7 +188,7 @@ fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3
         for k in 0..sys.steps {
             let at = |i: usize| &data[(2 * k + i) * w..][..nb];
             // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-            out.push(unsafe { cross_avx2(c, at(0), at(1), at(2)) });
+            out.push(unsafe { crate::integrator::one_shape_products(c, at(0), at(1), at(2)) });
         }
         return;
     }
@@ -205,49 +205,6 @@ fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3
         }
         out.push(s.map(lanes));
     }
-}
-
-/// One step's [`cross_products`] with fused multiply–adds as AVX2
-/// intrinsics (the compiler's own form splits the blocks in halves): the
-/// same operations in the same order, so the same bits.
-///
-/// # Safety
-/// The processor must have AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[inline]
-unsafe fn cross_avx2(c: &[Block], p1: &[Block], pm: &[Block], pe: &[Block]) -> [f64; 3] {
-    use std::arch::x86_64::*;
-    let nb = c.len();
-    let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
-    let mut s = [_mm256_setzero_pd(); 3];
-    for b in 0..nb {
-        // SAFETY: a block is four f64; unaligned loads.
-        let (v1, vm, ve, cb) = unsafe {
-            (
-                _mm256_loadu_pd(p1[b].as_ptr()),
-                _mm256_loadu_pd(pm[b].as_ptr()),
-                _mm256_loadu_pd(pe[b].as_ptr()),
-                _mm256_loadu_pd(c[b].as_ptr()),
-            )
-        };
-        let cp1 = _mm256_mul_pd(cb, v1);
-        s[0] = _mm256_fmadd_pd(vm, v1, s[0]);
-        s[1] = _mm256_fmadd_pd(ve, cp1, s[1]);
-        s[2] = _mm256_fmadd_pd(ve, vm, s[2]);
-    }
-    // (b0 + b1) + (b2 + b3) per sum, as the generic code adds the lanes
-    // (no closure here: one would be compiled without AVX2).
-    let mut r = [0.0; 3];
-    for i in 0..3 {
-        // [b0 + b1, b0 + b1, b2 + b3, b2 + b3]
-        let h = _mm256_hadd_pd(s[i], s[i]);
-        r[i] = _mm_cvtsd_f64(_mm_add_sd(
-            _mm256_castpd256_pd128(h),
-            _mm256_extractf128_pd::<1>(h),
-        ));
-    }
-    r
 }
 
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
@@ -274,7 +231,7 @@ unsafe fn fill_fused(
                 let (j, m, e) = (2 * k, 2 * k + 1, 2 * k + 2);
                 // SAFETY: this function runs with AVX2 and FMA.
                 cross_two.push(unsafe {
-                    crate::integrator::pair_shape_products(
+                    crate::integrator::two_shape_products(
                         c,
                         [at(j, 0), at(j, 1)],
                         [at(m, 0), at(m, 1)],

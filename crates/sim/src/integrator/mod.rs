@@ -69,9 +69,9 @@ pub(crate) use lean::LeanStep;
 mod points;
 mod stages;
 
-#[cfg(target_arch = "x86_64")]
-pub(crate) use onepass::pair_shape_products;
 use onepass::{modal_view, reduce_one, update_one};
+#[cfg(target_arch = "x86_64")]
+pub(crate) use onepass::{one_shape_products, two_shape_products};
 use points::{dropper_stage, slack_droppers, Shapes, StagePoint};
 
 use stages::{local_states, pantograph_rk, pantograph_stage, stage, update_stops, StageArgs};

@@ -34,7 +34,9 @@ use crate::system::System;
 #[cfg(target_arch = "x86_64")]
 mod pair;
 #[cfg(target_arch = "x86_64")]
-pub(crate) use pair::shape_products as pair_shape_products;
+pub(crate) use avx2::shape_products as one_shape_products;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use pair::shape_products as two_shape_products;
 
 /// The dot products over the modes at a step's start that give every
 /// stage's wire displacement at each of up to two pantographs (see the

@@ -300,3 +300,46 @@ unsafe fn next_sums<const SHAPES: bool>([z, zd, k, c, q, p1, pm, pe]: [&[Block];
     }
     s
 }
+
+/// (v0 + v1) + (v2 + v3), as the generic code adds a sum's lanes.
+///
+/// # Safety
+/// The processor must have AVX.
+#[inline(always)]
+pub(super) unsafe fn lanes(v: __m256d) -> f64 {
+    // [v0 + v1, v0 + v1, v2 + v3, v2 + v3]
+    let h = _mm256_hadd_pd(v, v);
+    _mm_cvtsd_f64(_mm_add_sd(
+        _mm256_castpd256_pd128(h),
+        _mm256_extractf128_pd::<1>(h),
+    ))
+}
+
+/// The three products of one pantograph's shapes alone for a step whose
+/// shapes are `p1`, `pm`, `pe` at its start, middle and end (`c`: the
+/// modes' 2ζω): φm·φ1, φe·(c φ1), φe·φm, summed as [`Sums::add`] sums
+/// them, so the same bits. The path computes them once per run
+/// ([`crate::path::PathShapes`]); the twin for two pantographs is
+/// `super::pair::shape_products`.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn shape_products(
+    c: &[Block],
+    p1: &[Block],
+    pm: &[Block],
+    pe: &[Block],
+) -> [f64; 3] {
+    let nb = c.len();
+    let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
+    let mut s = [_mm256_setzero_pd(); 3];
+    for b in 0..nb {
+        let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        let cp1 = _mm256_mul_pd(ld(&c[b]), v1);
+        s[0] = _mm256_fmadd_pd(vm, v1, s[0]);
+        s[1] = _mm256_fmadd_pd(ve, cp1, s[1]);
+        s[2] = _mm256_fmadd_pd(ve, vm, s[2]);
+    }
+    [lanes(s[0]), lanes(s[1]), lanes(s[2])]
+}

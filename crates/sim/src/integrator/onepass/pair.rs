@@ -11,20 +11,9 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{forces, free, ld, rk4_block, Steps};
+use super::avx2::{forces, free, lanes, ld, rk4_block, Steps};
 use super::{Modal, NextShapes, Reduction};
 use crate::catenary::basis::Block;
-
-/// (v0 + v1) + (v2 + v3), as the generic code adds a sum's lanes.
-#[inline(always)]
-unsafe fn lanes(v: __m256d) -> f64 {
-    // [v0 + v1, v0 + v1, v2 + v3, v2 + v3]
-    let h = _mm256_hadd_pd(v, v);
-    _mm_cvtsd_f64(_mm_add_sd(
-        _mm256_castpd256_pd128(h),
-        _mm256_extractf128_pd::<1>(h),
-    ))
-}
 
 /// [`super::update`] for two pantographs: the update of (z, ż) by `h`
 /// with the stage forces `f`, and, with the next step's shapes, its dot
