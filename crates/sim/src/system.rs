@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 use crate::catenary::basis::{blocks_for, dot, Block, LANES};
 use crate::catenary::slack::Slack;
-use crate::catenary::{Catenary, Modes};
+use crate::catenary::Modes;
 use crate::contact;
 use crate::error::{invalid, SimError};
 use crate::pantograph::{Pantograph, Stop};
@@ -157,8 +157,7 @@ impl System {
     /// Validates a description whose catenary has already been solved:
     /// `modes` must belong to the same catenary (checked).
     pub fn with_modes(spec: &SystemSpec, modes: Arc<Modes>) -> Result<Self, SimError> {
-        let catenary = Catenary::from_spec(&spec.catenary, "catenary")?;
-        if catenary != modes.catenary {
+        if !modes.belong_to(&spec.catenary, "catenary")? {
             return Err(invalid(
                 "catenary",
                 "the modes supplied were computed for a different catenary",

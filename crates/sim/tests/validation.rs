@@ -443,6 +443,19 @@ fn modes_of_another_catenary_are_refused() {
         }
         other => panic!("expected Invalid, got {other:?}"),
     }
+    // Modes read from a description compare a system's catenary block
+    // with it first; modes computed from a model have none and compare the
+    // models. Either way the same catenary is taken and another refused.
+    use pancat_sim::{Catenary, Modes};
+    use std::sync::Arc;
+    let read = Arc::new(Modes::from_spec(&a.catenary, "catenary").unwrap());
+    let cat = Catenary::from_spec(&a.catenary, "catenary").unwrap();
+    let computed = Arc::new(Modes::compute(&cat).unwrap());
+    for modes in [read, computed] {
+        assert!(System::with_modes(&a, modes.clone()).is_ok());
+        let e = System::with_modes(&b, modes).unwrap_err();
+        assert!(e.to_string().contains("different catenary"), "{e}");
+    }
 }
 
 /// A huge but finite value that the model can carry must give a finite

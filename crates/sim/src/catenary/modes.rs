@@ -59,6 +59,11 @@ pub struct Modes {
     /// max over a grid of Σφ_i(x)², computed once on first use
     /// ([`Modes::max_inverse_mass`]).
     max_inverse_mass: std::sync::OnceLock<f64>,
+    /// The description the catenary was read from, when the modes came
+    /// from one ([`Modes::from_spec`]): [`crate::System::with_modes`]
+    /// compares a system's catenary block with it before it reads the
+    /// block again.
+    spec: Option<crate::spec::CatenarySpec>,
     /// The shapes along recent runs' paths ([`crate::path`]).
     pub(crate) paths: crate::path::PathCache,
 }
@@ -116,7 +121,24 @@ impl Modes {
     /// the studies' cache and the frequency response's `auto` spring all
     /// come here.
     pub fn from_spec(spec: &crate::spec::CatenarySpec, field: &str) -> Result<Self, SimError> {
-        Self::compute(&Catenary::from_spec(spec, field)?)
+        let mut modes = Self::compute(&Catenary::from_spec(spec, field)?)?;
+        modes.spec = Some(spec.clone());
+        Ok(modes)
+    }
+
+    /// Whether these modes belong to the catenary `spec` describes: the
+    /// same block as the one they were read from, or else one that reads
+    /// as an equal catenary (`field`: its path, for the error if it breaks
+    /// a rule).
+    pub(crate) fn belong_to(
+        &self,
+        spec: &crate::spec::CatenarySpec,
+        field: &str,
+    ) -> Result<bool, SimError> {
+        if self.spec.as_ref() == Some(spec) {
+            return Ok(true);
+        }
+        Ok(Catenary::from_spec(spec, field)? == self.catenary)
     }
 
     /// Solves the eigenproblem, selects the kept modes, tabulates their
@@ -190,6 +212,7 @@ impl Modes {
             dropper_tension: None,
             max_inverse_mass: std::sync::OnceLock::new(),
             paths: Default::default(),
+            spec: None,
         };
         if let Some(p) = &cat.pre_sag {
             // The static state is exact (all 2M terms), not a modal sum:
