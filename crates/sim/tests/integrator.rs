@@ -222,6 +222,11 @@ fn lean_and_general_steps_agree_to_the_bit() {
         "two pantographs".into(),
         common::system("baseline-two-pantographs"),
     ));
+    // A path of 39 MB, which the two-pantograph pass prefetches a step
+    // ahead (one pantograph: "modern, pre-sag, stops", 23 MB).
+    let mut long = common::system("baseline-two-pantographs");
+    long.catenary.sine_terms = 200;
+    cases.push(("two pantographs, M = 200".into(), long));
     cases.push((
         "two pantographs, sagged, stops".into(),
         pancat_sim::reference::variants::two_pantographs_sagged(common::system("baseline")),

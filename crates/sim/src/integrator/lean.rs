@@ -55,7 +55,18 @@ pub(crate) struct Lean {
     /// Whether every pantograph is a plain two-mass one: then their stages
     /// are values ([`Lean::plain_stages`]).
     plain: bool,
+    /// How many blocks past the next step's shapes the step after reads
+    /// its own (two path points on), for the pass to prefetch them; 0 (no
+    /// prefetch) on a path of at most [`PREFETCH_FROM`] bytes.
+    ahead: usize,
 }
+
+/// The size of a path (bytes) past which the lean step prefetches its
+/// shapes a step ahead ([`super::onepass::update_one`]): measured on an AMD
+/// EPYC (Zen 3; alternating runs), a run with M = 400 (a 19 MB path) steps
+/// 20 % faster with it, M = 100 (4.8 MB) the same, M = 20 (1 MB) 3 %
+/// slower.
+const PREFETCH_FROM: usize = 8 << 20;
 
 impl Lean {
     /// The wire height at pantograph `p` for a modal part `modal` at point
@@ -87,7 +98,9 @@ impl Rk4 {
             return None;
         }
         let path = self.path.whole().filter(|_| self.path.fits(sys))?;
+        let large = std::mem::size_of_val(path.data()) > PREFETCH_FROM;
         Some(Lean {
+            ahead: if large { 2 * self.path.stride() } else { 0 },
             path,
             stride: self.path.stride(),
             width: self.width,
@@ -240,19 +253,20 @@ impl Lean {
             pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, n_p, ns);
         }
         let view = |i: usize, p: usize| self.view(pts, i, p);
+        let ahead = self.ahead;
         // With the next step's shapes given, the next step's sums come back.
         let carried = match n_p {
             1 => {
                 let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
                 let next = Some(([view(3, 0)], [view(4, 0)]));
                 let shapes = self.path.cross().get(k + 1).copied();
-                update_one::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red)
+                update_one::<F>(&m, next, z, zd, dt, &st.f, shapes, ahead, &mut st.red)
             }
             _ => {
                 let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);
                 let next = Some(([view(3, 0), view(3, 1)], [view(4, 0), view(4, 1)]));
                 let shapes = self.path.cross_two().get(k + 1);
-                update_two::<F>(&m, next, z, zd, dt, &st.f, shapes, &mut st.red)
+                update_two::<F>(&m, next, z, zd, dt, &st.f, shapes, ahead, &mut st.red)
             }
         };
         if !carried {

@@ -555,7 +555,7 @@ impl Rk4 {
                         let m = modal_view::<1>(sys, nb, view, [0, 1, 2]);
                         let nx = has_next.then(|| ([view(3, 0)], [view(4, 0)]));
                         let mut r = onepass::Reduction::default();
-                        update_one::<F>(&m, nx, z, zd, dt, f, None, &mut r).then_some(r)
+                        update_one::<F>(&m, nx, z, zd, dt, f, None, 0, &mut r).then_some(r)
                     }
                     _ => {
                         let m = modal_view::<2>(sys, nb, view, [0, 1, 2]);

@@ -312,7 +312,8 @@ fn add(a: Block, b: Block) -> Block {
 /// [`update`] for two pantographs (its AVX2 form where `F` is fused, which
 /// takes the next step's products of shapes alone, `shapes`, where the
 /// path has them), the next step's dot products into `out`; whether there
-/// were next shapes. Inlined into its caller, as [`update_one`].
+/// were next shapes; `ahead` as for [`update_one`]. Inlined into its
+/// caller, as [`update_one`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn update_two<F: MulAdd>(
@@ -323,14 +324,15 @@ pub(super) fn update_two<F: MulAdd>(
     h: f64,
     f: &[[f64; 2]; 4],
     shapes: Option<&[f64; 12]>,
+    ahead: usize,
     out: &mut Reduction,
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     if F::FUSED {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { pair::update(m, next, z, zd, h, f, shapes, out) };
+        return unsafe { pair::update(m, next, z, zd, h, f, shapes, ahead, out) };
     }
-    let _ = shapes;
+    let _ = (shapes, ahead);
     match update::<F, 2>(m, next, z, zd, h, f) {
         Some(r) => {
             *out = r;
@@ -354,7 +356,10 @@ pub(super) fn reduce_one<F: MulAdd>(m: &Modal<1>, z: &[Block], zd: &[Block]) -> 
 /// [`update`] for one pantograph (its AVX2 form where `F` is
 /// fused, which takes the next step's products of shapes alone, `shapes`,
 /// where the path has them), the next step's dot products into `out`;
-/// whether there were next shapes. Inlined into its caller: every caller
+/// whether there were next shapes. `ahead`: how many blocks past each
+/// next shape the step after the next reads its own (the lean step's two
+/// path points; 0 where not known), for the AVX2 form to prefetch them.
+/// Inlined into its caller: every caller
 /// with `F` fused is compiled for AVX2 and FMA (the driver,
 /// [`super::Rk4::step`] and its halves), so the pass is no call and the
 /// caller's values stay in registers.
@@ -368,14 +373,15 @@ pub(super) fn update_one<F: MulAdd>(
     h: f64,
     f: &[[f64; 2]; 4],
     shapes: Option<[f64; 3]>,
+    ahead: usize,
     out: &mut Reduction,
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     if F::FUSED {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-        return unsafe { avx2::update(m, next, z, zd, h, f, shapes, out) };
+        return unsafe { avx2::update(m, next, z, zd, h, f, shapes, ahead, out) };
     }
-    let _ = shapes;
+    let _ = (shapes, ahead);
     match update::<F, 1>(m, next, z, zd, h, f) {
         Some(r) => {
             *out = r;

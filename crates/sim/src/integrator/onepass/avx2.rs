@@ -9,12 +9,27 @@
 use std::arch::x86_64::*;
 
 use super::{Modal, Reduction};
-use crate::catenary::basis::Block;
+use crate::catenary::basis::{Block, LANES};
 
 #[inline(always)]
 pub(super) unsafe fn ld(b: &Block) -> __m256d {
     // SAFETY: a block is four f64; unaligned load.
     unsafe { _mm256_loadu_pd(b.as_ptr()) }
+}
+
+/// Asks for the cache line of the block `ahead` blocks past `b` (the same
+/// block of a path point a step later), so that it is in the cache when
+/// the step after this one reads it: at M = 400 a run's path is 19 MB,
+/// more than this processor's caches keep, and the hardware's own
+/// prefetching left the step waiting for it. A prefetch reads nothing and
+/// never faults, so the address may lie past the path's end (it is made
+/// with `wrapping_add` and never dereferenced).
+#[inline(always)]
+pub(super) unsafe fn prefetch(b: &Block, ahead: usize) {
+    // SAFETY: a prefetch does not access memory.
+    unsafe {
+        _mm_prefetch::<_MM_HINT_T0>(b.as_ptr().wrapping_add(ahead * LANES).cast::<i8>());
+    }
 }
 
 /// The lane sums (x0 + x1) + (x2 + x3) and (y0 + y1) + (y2 + y3) of two
@@ -215,7 +230,9 @@ pub(crate) unsafe fn reduce(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reductio
 /// [`super::update`] for one pantograph, the next step's dot products
 /// into `out` (returns whether there were next shapes); `shapes`: the
 /// next step's products of shapes alone, if the path has them (else
-/// they are summed here, to the same bits).
+/// they are summed here, to the same bits); `ahead`: how many blocks
+/// past each next shape the step after reads its own (0: not known, no
+/// [`prefetch`]).
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA. Inlined: a caller compiled
@@ -230,6 +247,7 @@ pub(crate) unsafe fn update(
     h: f64,
     f: &[[f64; 2]; 4],
     shapes: Option<[f64; 3]>,
+    ahead: usize,
     out: &mut Reduction,
 ) -> bool {
     let nb = m.k.len();
@@ -268,20 +286,30 @@ pub(crate) unsafe fn update(
     // wait for its narrow stores to reach the cache.
     // SAFETY (both): this function runs with AVX2 and FMA.
     *out = match shapes {
-        Some(given) => unsafe { next_sums::<false>(state).finish_with(given) },
-        None => unsafe { next_sums::<true>(state).finish() },
+        // (The test of `ahead` outside the loops: inside, it cost a step at
+        // M = 20 3 %.)
+        Some(given) if ahead == 0 => unsafe {
+            next_sums::<false, false>(state, 0).finish_with(given)
+        },
+        Some(given) => unsafe { next_sums::<false, true>(state, ahead).finish_with(given) },
+        None if ahead == 0 => unsafe { next_sums::<true, false>(state, 0).finish() },
+        None => unsafe { next_sums::<true, true>(state, ahead).finish() },
     };
     true
 }
 
 /// The next step's sums over the new state: `[z, ż, k, c, q, φ1, φm,
 /// φe]` (the next step's shapes), with the products of shapes alone
-/// where `SHAPES`.
+/// where `SHAPES`; the step after's φm and φe, `ahead` blocks on, are
+/// prefetched where `PREFETCH`.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn next_sums<const SHAPES: bool>([z, zd, k, c, q, p1, pm, pe]: [&[Block]; 8]) -> Sums {
+unsafe fn next_sums<const SHAPES: bool, const PREFETCH: bool>(
+    [z, zd, k, c, q, p1, pm, pe]: [&[Block]; 8],
+    ahead: usize,
+) -> Sums {
     let nb = z.len();
     let (zd, k, c, q, p1, pm, pe) = (
         &zd[..nb],
@@ -294,6 +322,11 @@ unsafe fn next_sums<const SHAPES: bool>([z, zd, k, c, q, p1, pm, pe]: [&[Block];
     );
     let mut s = Sums::new();
     for b in 0..nb {
+        // One prefetch per cache line (two blocks) of each shape.
+        if PREFETCH && b % 2 == 0 {
+            prefetch(&pm[b], ahead);
+            prefetch(&pe[b], ahead);
+        }
         let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
         let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
         s.add::<SHAPES>(zn, zdn, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));

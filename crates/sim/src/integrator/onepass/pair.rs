@@ -11,14 +11,16 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{forces, free, lanes, ld, rk4_block, Steps};
+use super::avx2::{forces, free, lanes, ld, prefetch, rk4_block, Steps};
 use super::{Modal, NextShapes, Reduction};
 use crate::catenary::basis::Block;
 
 /// [`super::update`] for two pantographs: the update of (z, ż) by `h`
 /// with the stage forces `f`, and, with the next step's shapes, its dot
 /// products into `out` (returns whether there were next shapes); `shapes`:
-/// the next step's [`shape_products`], if the path has them.
+/// the next step's [`shape_products`], if the path has them; `ahead`: how
+/// many blocks past each next shape the step after reads its own (0: not
+/// known, no prefetch: [`super::avx2::prefetch`]).
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA. Inlined: a caller compiled for
@@ -33,6 +35,7 @@ pub(in crate::integrator) unsafe fn update(
     h: f64,
     f: &[[f64; 2]; 4],
     shapes: Option<&[f64; 12]>,
+    ahead: usize,
     out: &mut Reduction,
 ) -> bool {
     let nb = m.k.len();
@@ -70,24 +73,15 @@ pub(in crate::integrator) unsafe fn update(
         [&nm[0][..nb], &nm[1][..nb]],
         [&ne[0][..nb], &ne[1][..nb]],
     );
-    let zero = _mm256_setzero_pd();
-    // Each pantograph's eight sums with the new state.
+    // Each pantograph's eight sums with the new state (the test of
+    // `ahead` outside the loops, as in `super::avx2::update`).
     for p in 0..2 {
-        let mut s = [zero; 8];
-        for b in 0..nb {
-            let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
-            let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
-            let b0 = _mm256_fmadd_pd(kb, zdn, _mm256_mul_pd(cb, a0));
-            let (v1, vm, ve) = (ld(&n1[p][b]), ld(&nm[p][b]), ld(&ne[p][b]));
-            s[0] = _mm256_fmadd_pd(v1, zn, s[0]);
-            s[1] = _mm256_fmadd_pd(vm, zn, s[1]);
-            s[2] = _mm256_fmadd_pd(vm, zdn, s[2]);
-            s[3] = _mm256_fmadd_pd(vm, a0, s[3]);
-            s[4] = _mm256_fmadd_pd(ve, zn, s[4]);
-            s[5] = _mm256_fmadd_pd(ve, zdn, s[5]);
-            s[6] = _mm256_fmadd_pd(ve, a0, s[6]);
-            s[7] = _mm256_fmadd_pd(ve, b0, s[7]);
-        }
+        let state = [&z[..], &zd[..], k, c, q, n1[p], nm[p], ne[p]];
+        let s = if ahead == 0 {
+            eight_sums::<false>(state, 0)
+        } else {
+            eight_sums::<true>(state, ahead)
+        };
         out.s1[p] = lanes(s[0]);
         out.m_z[p] = lanes(s[1]);
         out.m_zd[p] = lanes(s[2]);
@@ -109,6 +103,50 @@ pub(in crate::integrator) unsafe fn update(
         }
     }
     true
+}
+
+/// One pantograph's eight sums over the new state `[z, ż, k, c, q, φ1,
+/// φm, φe]` (its next shapes), with the step after's φm and φe, `ahead`
+/// blocks on, prefetched where `PREFETCH`.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn eight_sums<const PREFETCH: bool>(
+    [z, zd, k, c, q, n1, nm, ne]: [&[Block]; 8],
+    ahead: usize,
+) -> [__m256d; 8] {
+    let nb = z.len();
+    let (zd, k, c, q, n1, nm, ne) = (
+        &zd[..nb],
+        &k[..nb],
+        &c[..nb],
+        &q[..nb],
+        &n1[..nb],
+        &nm[..nb],
+        &ne[..nb],
+    );
+    let mut s = [_mm256_setzero_pd(); 8];
+    for b in 0..nb {
+        // One prefetch per cache line (two blocks) of each shape.
+        if PREFETCH && b % 2 == 0 {
+            prefetch(&nm[b], ahead);
+            prefetch(&ne[b], ahead);
+        }
+        let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
+        let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
+        let b0 = _mm256_fmadd_pd(kb, zdn, _mm256_mul_pd(cb, a0));
+        let (v1, vm, ve) = (ld(&n1[b]), ld(&nm[b]), ld(&ne[b]));
+        s[0] = _mm256_fmadd_pd(v1, zn, s[0]);
+        s[1] = _mm256_fmadd_pd(vm, zn, s[1]);
+        s[2] = _mm256_fmadd_pd(vm, zdn, s[2]);
+        s[3] = _mm256_fmadd_pd(vm, a0, s[3]);
+        s[4] = _mm256_fmadd_pd(ve, zn, s[4]);
+        s[5] = _mm256_fmadd_pd(ve, zdn, s[5]);
+        s[6] = _mm256_fmadd_pd(ve, a0, s[6]);
+        s[7] = _mm256_fmadd_pd(ve, b0, s[7]);
+    }
+    s
 }
 
 /// The twelve products of two pantographs' shapes alone for a step whose
