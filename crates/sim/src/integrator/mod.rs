@@ -29,12 +29,16 @@
 //! AVX2 intrinsics for two pantographs too (`integrator/onepass/pair.rs`):
 //! the same operations in the same order, so the same bits as the step
 //! here (the test `lean_and_general_steps_agree_to_the_bit`). A step's
-//! speed there is set both by its instruction count (about 1,100 at
-//! M = 20, run at about five per cycle: leaving out the contact monitor's
-//! sixty or so makes it 6 % faster) and by its chain of dependent
-//! operations (contact force → acceleration → next stage → the next
-//! step's first wire height), so it avoids divisions on that chain (the
-//! pantograph multiplies by 1/m) and round trips through memory.
+//! speed there is set both by its instruction count (about 1,070 at
+//! M = 20; on an Intel core with AVX-512 they ran at about five per cycle,
+//! and leaving out the contact monitor's sixty or so made the step 6 %
+//! faster; on an AMD Zen 3, leaving out its 79 made it 4 % faster) and by
+//! its chain of dependent operations (contact force → acceleration → next
+//! stage → the next step's first wire height), so it avoids divisions on
+//! that chain (the pantograph multiplies by 1/m) and round trips through
+//! memory. On a path too large for the caches the pass prefetches the
+//! step after the next's shapes (`integrator/onepass/avx2.rs`,
+//! `prefetch`).
 //!
 //! The mode shapes at the stages' positions are not interpolated: they are
 //! the sine series evaluated exactly at the points of the run's path,
