@@ -25,7 +25,7 @@ pub(super) unsafe fn ld(b: &Block) -> __m256d {
 /// never faults, so the address may lie past the path's end (it is made
 /// with `wrapping_add` and never dereferenced).
 #[inline(always)]
-pub(super) unsafe fn prefetch(b: &Block, ahead: usize) {
+unsafe fn prefetch(b: &Block, ahead: usize) {
     // SAFETY: a prefetch does not access memory.
     unsafe {
         _mm_prefetch::<_MM_HINT_T0>(b.as_ptr().wrapping_add(ahead * LANES).cast::<i8>());
@@ -332,6 +332,20 @@ unsafe fn next_sums<const SHAPES: bool, const PREFETCH: bool>(
         s.add::<SHAPES>(zn, zdn, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
     }
     s
+}
+
+/// One pantograph's first eight sums of [`next_sums`] (those with the
+/// state; for two pantographs: `super::pair`), lane-wise.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+pub(super) unsafe fn eight_sums<const PREFETCH: bool>(
+    state: [&[Block]; 8],
+    ahead: usize,
+) -> [__m256d; 8] {
+    let s = next_sums::<false, PREFETCH>(state, ahead).0;
+    [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]]
 }
 
 /// (v0 + v1) + (v2 + v3), as the generic code adds a sum's lanes.

@@ -11,7 +11,7 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{forces, free, lanes, ld, prefetch, rk4_block, Steps};
+use super::avx2::{eight_sums, forces, lanes, ld, rk4_block, Steps};
 use super::{Modal, NextShapes, Reduction};
 use crate::catenary::basis::Block;
 
@@ -103,50 +103,6 @@ pub(in crate::integrator) unsafe fn update(
         }
     }
     true
-}
-
-/// One pantograph's eight sums over the new state `[z, ż, k, c, q, φ1,
-/// φm, φe]` (its next shapes), with the step after's φm and φe, `ahead`
-/// blocks on, prefetched where `PREFETCH`.
-///
-/// # Safety
-/// The processor must have AVX2 and FMA.
-#[inline(always)]
-unsafe fn eight_sums<const PREFETCH: bool>(
-    [z, zd, k, c, q, n1, nm, ne]: [&[Block]; 8],
-    ahead: usize,
-) -> [__m256d; 8] {
-    let nb = z.len();
-    let (zd, k, c, q, n1, nm, ne) = (
-        &zd[..nb],
-        &k[..nb],
-        &c[..nb],
-        &q[..nb],
-        &n1[..nb],
-        &nm[..nb],
-        &ne[..nb],
-    );
-    let mut s = [_mm256_setzero_pd(); 8];
-    for b in 0..nb {
-        // One prefetch per cache line (two blocks) of each shape.
-        if PREFETCH && b % 2 == 0 {
-            prefetch(&nm[b], ahead);
-            prefetch(&ne[b], ahead);
-        }
-        let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
-        let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
-        let b0 = _mm256_fmadd_pd(kb, zdn, _mm256_mul_pd(cb, a0));
-        let (v1, vm, ve) = (ld(&n1[b]), ld(&nm[b]), ld(&ne[b]));
-        s[0] = _mm256_fmadd_pd(v1, zn, s[0]);
-        s[1] = _mm256_fmadd_pd(vm, zn, s[1]);
-        s[2] = _mm256_fmadd_pd(vm, zdn, s[2]);
-        s[3] = _mm256_fmadd_pd(vm, a0, s[3]);
-        s[4] = _mm256_fmadd_pd(ve, zn, s[4]);
-        s[5] = _mm256_fmadd_pd(ve, zdn, s[5]);
-        s[6] = _mm256_fmadd_pd(ve, a0, s[6]);
-        s[7] = _mm256_fmadd_pd(ve, b0, s[7]);
-    }
-    s
 }
 
 /// The twelve products of two pantographs' shapes alone for a step whose
