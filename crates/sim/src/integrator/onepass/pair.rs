@@ -20,7 +20,7 @@ use crate::catenary::basis::Block;
 /// products into `out` (returns whether there were next shapes); `shapes`:
 /// the next step's [`shape_products`], if the path has them; `ahead`: how
 /// many blocks past each next shape the step after reads its own (0: not
-/// known, no prefetch: [`super::avx2::prefetch`]).
+/// known, no prefetch), as for [`super::avx2::update`].
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA. Inlined: a caller compiled for
