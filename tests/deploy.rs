@@ -1,8 +1,12 @@
 //! The worked examples in `deploy/`: the Slurm scripts run as a scheduler
 //! would run them (the array's variables set by hand, one task after
 //! another, then the merge), and their merged results compared, whole tree,
-//! with an unsharded `pancat run --all`; `submit.sh` checked against a stand-in
-//! `sbatch`; the Kubernetes manifests checked to pass the index and count.
+//! with an unsharded run of the same studies; `submit.sh` checked against a
+//! stand-in `sbatch`; the Kubernetes manifests checked to pass the index and
+//! count. The array runs [`STUDIES`] (the script's `STUDIES` variable), not
+//! every study: `tests/shards.rs` shards and merges `--all`, and the whole
+//! set, run 16 times over one task after another, took 42 of the test
+//! command's 106 s of tests.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -32,6 +36,13 @@ fn array_range(script: &str) -> (usize, usize) {
     (a.parse().unwrap(), b.parse().unwrap())
 }
 
+/// The studies the array runs: one of each kind that is quick to run (a
+/// speed sweep, frequency responses, LQR gains, two pantographs, a search,
+/// the filtered statistics).
+const STUDIES: &str = "studies/01-baseline-speed.json studies/05-mass-frequency.json \
+studies/21-lqr-gains.json studies/26-two-pantographs.json studies/29-optimum-suspension.json \
+studies/33-statistics.json";
+
 #[test]
 fn the_slurm_array_and_its_merge_give_the_unsharded_results() {
     let dir = temp("slurm");
@@ -50,6 +61,7 @@ fn the_slurm_array_and_its_merge_give_the_unsharded_results() {
             .env("SLURM_ARRAY_TASK_MIN", min.to_string())
             .env("SLURM_ARRAY_TASK_COUNT", (max - min + 1).to_string())
             .env("SLURM_CPUS_PER_TASK", "1")
+            .env("STUDIES", STUDIES)
             .env_remove("JOB_COMPLETION_INDEX")
             .output()
             .unwrap();
@@ -72,12 +84,14 @@ fn the_slurm_array_and_its_merge_give_the_unsharded_results() {
     let text = check(out, "the merge job");
     assert!(text.contains("merged 16 shard folders"), "{text}");
     let out = Command::new(bin)
-        .args(["run", "--all", "--fresh", "--results"])
+        .arg("run")
+        .args(STUDIES.split_whitespace())
+        .args(["--fresh", "--results"])
         .arg(dir.join("full"))
         .current_dir(root())
         .output()
         .unwrap();
-    check(out, "pancat run --all");
+    check(out, "the unsharded run");
     common::same_trees(&dir.join("full"), &dir.join("merged"));
     let _ = std::fs::remove_dir_all(&dir);
 }

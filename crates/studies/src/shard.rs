@@ -357,8 +357,10 @@ pub fn run_shard(
 }
 
 /// Merges the shard folders `dirs` into `results`, the studies read from
-/// `studies_dir` by the names in the manifests; returns each study's run
-/// (nothing is computed). Every problem found is listed in one error.
+/// `studies_dir` by the names in the manifests, and writes the index
+/// (`results/README.md`) once every study is complete; returns each
+/// study's run (nothing is computed). Every problem found is listed in one
+/// error.
 pub fn merge(
     runner: &Runner,
     studies_dir: &Path,
@@ -590,7 +592,10 @@ pub fn merge(
                 .map_err(|e| e.context(&sel.path.display().to_string()))?,
         );
     }
-    if first.all && runs.iter().all(|r| r.complete) {
+    // As an unsharded run of studies of the folder does (`pancat run`),
+    // whether they were `--all` or named: the merged studies are the
+    // folder's by construction.
+    if runs.iter().all(|r| r.complete) {
         crate::index::write_index(studies_dir, results)?;
     }
     Ok(runs)
