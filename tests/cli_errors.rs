@@ -7,8 +7,8 @@
 //!
 //! Most inputs are `studies/systems/baseline.json` with one change, written
 //! to a temporary file; inputs that are not valid JSON live in
-//! `tests/data/bad/`. `cargo test --test cli_errors -- --ignored
-//! write_bad_inputs_table` runs every case (known failures included) and
+//! `tests/data/bad/`. `cargo test --test cli -- --ignored
+//! cli_errors::write_bad_inputs_table` runs every case (known failures included) and
 //! writes the table of `docs/bad-inputs.md` to
 //! `target/tmp/bad-inputs-table.md`.
 

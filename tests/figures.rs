@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::pancat_status as pancat;
 
 fn scratch(name: &str) -> PathBuf {

@@ -8,7 +8,7 @@
 //! test checks that nothing outside `work/` changed, and the file tests also
 //! that nothing in `work/` changed but what they name.
 
-mod hostile;
+use crate::hostile;
 
 use hostile::*;
 use serde_json::json;

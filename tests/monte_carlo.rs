@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::{pancat_ok as pancat, root, run};
 
 use pancat_studies::points::resolve;

@@ -7,7 +7,7 @@ use serde_json::Value;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-mod common;
+use crate::common;
 use common::pancat_status as pancat;
 
 fn scratch(name: &str) -> PathBuf {

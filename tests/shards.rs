@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::{pancat_ok as pancat, root, run, same_trees};
 
 fn temp(name: &str) -> PathBuf {

@@ -2,7 +2,7 @@
 //! AᵀXE + EᵀXA − (EᵀXB + N)R⁻¹(BᵀXE + Nᵀ) + Q = 0 against its transformed
 //! standard problem, its input rules, and the Riccati problem file.
 
-mod common;
+use crate::common;
 
 use common::{random_problem, rel_diff, Lcg};
 use nalgebra::{DMatrix, DVector};

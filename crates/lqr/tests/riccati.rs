@@ -2,7 +2,7 @@
 //! to 50 states, and the errors for bad input and for problems without a
 //! stabilising solution.
 
-mod common;
+use crate::common;
 
 use common::{random_problem, rel_diff, Lcg};
 use nalgebra::DMatrix;

@@ -6,7 +6,7 @@
 //! the Hamiltonian — would indeed have refused, so the test can fail for
 //! the reason it is about.
 
-mod common;
+use crate::common;
 
 use common::{rel_diff, Lcg};
 use nalgebra::{Complex, DMatrix, DVector};

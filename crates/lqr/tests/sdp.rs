@@ -8,7 +8,7 @@
 //! reported, with a looser bound, but is not the acceptance check.
 #![cfg(feature = "sdp")]
 
-mod common;
+use crate::common;
 
 use common::{random_problem, rel_diff};
 use nalgebra::DMatrix;

@@ -2,7 +2,7 @@
 //! the bound by the full-state optimum, parsing, and outcomes that are not
 //! errors.
 
-mod common;
+use crate::common;
 
 use common::random_problem;
 use nalgebra::DMatrix;

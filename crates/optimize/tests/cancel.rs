@@ -1,7 +1,7 @@
 //! A progress sink that asks to stop ends a search with
 //! `OptimizeError::Cancelled`, after few more evaluations.
 
-mod common;
+use crate::common;
 
 use common::in_pool;
 use std::sync::atomic::{AtomicUsize, Ordering};

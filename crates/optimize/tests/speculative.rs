@@ -4,7 +4,7 @@
 //! functions that take every kind of step, at 1, 2 and 4 threads and at
 //! every speculation width.
 
-mod common;
+use crate::common;
 
 use common::{in_pool, study};
 

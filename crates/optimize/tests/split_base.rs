@@ -3,7 +3,7 @@
 //! whole base JSON — at points inside and outside the box, at points that
 //! break a constraint or the model's types, for every study file.
 
-mod common;
+use crate::common;
 
 use common::study;
 

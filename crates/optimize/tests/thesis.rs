@@ -3,7 +3,7 @@
 //! than the recorded runs (`results/optimize/`) so each test stays short.
 //! The bounds checked are the thesis's published figures, unchanged.
 
-mod common;
+use crate::common;
 
 use common::study_file;
 

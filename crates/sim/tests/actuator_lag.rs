@@ -5,8 +5,6 @@
 //! without a lag to the bit; a short lag tends to no lag in a run; bad
 //! values are errors naming the field.
 
-mod common;
-
 use approx::assert_relative_eq;
 use nalgebra::DVector;
 use pancat_sim::linear::LinearModel;

@@ -2,7 +2,7 @@
 //! answers of synthetic tests, and the loss-of-contact search on the
 //! thesis's baseline system.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

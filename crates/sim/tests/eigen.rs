@@ -5,7 +5,7 @@
 //! the modern catenary (clamp and steady-arm masses: the generalised
 //! problem). The taut string's exact frequencies are in tests/physics.rs.
 
-mod common;
+use crate::common;
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use pancat_sim::catenary::eigen::modal_eigen;

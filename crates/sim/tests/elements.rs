@@ -4,7 +4,7 @@
 //! mode with ratio α/2ω + βω/2), and the generalised eigenproblem's
 //! mass-normalised modes and static load against a direct solve.
 
-mod common;
+use crate::common;
 
 use nalgebra::DVector;
 use pancat_sim::catenary::element::MassMatrix;

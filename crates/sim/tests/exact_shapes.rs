@@ -14,7 +14,7 @@ use pancat_sim::pantograph::Stop;
 use pancat_sim::system::ContactShapes;
 use pancat_sim::{simulate, RunOptions, System};
 
-mod common;
+use crate::common;
 
 /// φ_i(x) = Σ_m B_mi sin(mπx/L) for every kept mode, term by term.
 fn exact_shapes(sys: &System, x: f64) -> Vec<f64> {

@@ -19,7 +19,7 @@
 //! Recorded with exact mode shapes (commit "sim: exact mode shapes along the
 //! path…").
 
-mod common;
+use crate::common;
 
 use pancat_sim::{simulate, RunOptions, System, SystemSpec};
 use serde_json::{json, Value};

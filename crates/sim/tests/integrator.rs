@@ -7,7 +7,7 @@
 //! magnitude that entry has had so far, and the stops exactly, over 3000
 //! steps (3 s, losses of contact included).
 
-mod common;
+use crate::common;
 
 use pancat_sim::integrator::Rk4;
 use pancat_sim::spec::{SeriesSuspensionSpec, StopsSpec};

@@ -3,7 +3,7 @@
 //! chain's frequency response is the closed form; the stops' impact keeps
 //! momentum; bad chains are errors naming their field.
 
-mod common;
+use crate::common;
 
 use approx::assert_relative_eq;
 use pancat_sim::linear::LinearModel;

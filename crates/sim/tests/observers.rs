@@ -2,7 +2,7 @@
 //! RMS contact force and a sample count, checked against the recorded
 //! history; and a run with observers reports what one without them does.
 
-mod common;
+use crate::common;
 
 use pancat_sim::observe::{simulate_observed, ContactSample, Observer};
 use pancat_sim::{simulate, RunOptions, System};

@@ -1,6 +1,6 @@
 //! The model against exact answers.
 
-mod common;
+use crate::common;
 
 use approx::assert_relative_eq;
 use pancat_sim::reference::{energy, taut};

@@ -2,7 +2,7 @@
 //! target parabola under gravity; the pantograph meets the wire on that
 //! static shape, and the metrics measure uplift from it.
 
-mod common;
+use crate::common;
 
 use pancat_sim::catenary::presag::target;
 use pancat_sim::{simulate, Catenary, Modes, RunOptions, SimError, System, SystemSpec};

@@ -3,7 +3,7 @@
 //! `System::from_spec` refuses (naming the field), leave the system as it
 //! was on an error, and otherwise give the system the description would.
 
-mod common;
+use crate::common;
 
 use pancat_sim::system::RunSettings;
 use pancat_sim::{simulate, Pantograph, RunOptions, SimError, System};

@@ -3,7 +3,7 @@
 //! linear catenary to the bit, and the window of candidate droppers holds
 //! every dropper that slackens.
 
-mod common;
+use crate::common;
 
 use pancat_sim::integrator::Rk4;
 use pancat_sim::spec::SlackDroppersSpec;

@@ -5,7 +5,7 @@
 //! steady-state initial conditions, forward then backward), the window
 //! and the population moments.
 
-mod common;
+use crate::common;
 
 use approx::assert_relative_eq;
 use pancat_sim::statistics::{filter::LowPass, Limits};

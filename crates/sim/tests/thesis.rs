@@ -1,7 +1,7 @@
 //! The thesis's baseline runs (Section 3.1, Table 3.3; Section 3.2) at the
 //! thesis's settings (docs/thesis.md: M = 20, centred droppers, window from 0.5 s).
 
-mod common;
+use crate::common;
 
 use pancat_sim::reference::thesis::{
     within, ALUMINIUM_170_DELTA_F, LOSS_OF_CONTACT_BAND, LOSS_OF_CONTACT_KMH, TABLE_3_3,
