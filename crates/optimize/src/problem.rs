@@ -99,6 +99,14 @@ pub trait Objective: Sync {
     /// Evaluates the objective at `x` (one value per design variable, inside
     /// the bounds). Must not panic on any finite input.
     fn evaluate(&self, x: &[f64]) -> Evaluation;
+
+    /// Evaluates every point of `xs`, in order: what [`Objective::evaluate`]
+    /// gives for each. An objective that takes several points at once
+    /// faster (the simulations' runs in lanes:
+    /// [`crate::simulation::evaluate_systems`]) gives the same this way.
+    fn evaluate_many(&self, xs: &[Vec<f64>]) -> Vec<Evaluation> {
+        xs.iter().map(|x| self.evaluate(x)).collect()
+    }
 }
 
 /// An [`Objective`] from a plain function; a non-finite value is a failed

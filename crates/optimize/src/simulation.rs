@@ -140,16 +140,39 @@ fn measure(
     sys: &pancat_sim::System,
     speed: f64,
 ) -> Result<SpeedOutcome, String> {
+    check_statistics(settings, sys, speed)?;
+    measured(settings, speed, simulate(sys, &run_options(settings)))
+}
+
+/// What the runs record for `settings`.
+fn run_options(settings: &ObjectiveSettings) -> RunOptions {
+    RunOptions {
+        statistics: settings.needs_statistics(),
+        ..RunOptions::default()
+    }
+}
+
+/// Why a system cannot give the filtered statistics `settings` need, if so.
+fn check_statistics(
+    settings: &ObjectiveSettings,
+    sys: &pancat_sim::System,
+    speed: f64,
+) -> Result<(), String> {
     if settings.needs_statistics() {
         if let Err(e) = sys.statistics() {
             return Err(format!("no filtered statistics at {speed} km/h: {e}"));
         }
     }
-    let opts = RunOptions {
-        statistics: settings.needs_statistics(),
-        ..RunOptions::default()
-    };
-    let report = simulate(sys, &opts).map_err(|e| format!("run failed at {speed} km/h: {e}"))?;
+    Ok(())
+}
+
+/// The metric of the pantograph evaluated in a run's report.
+fn measured(
+    settings: &ObjectiveSettings,
+    speed: f64,
+    report: Result<pancat_sim::RunReport, pancat_sim::SimError>,
+) -> Result<SpeedOutcome, String> {
+    let report = report.map_err(|e| format!("run failed at {speed} km/h: {e}"))?;
     if let RunStatus::NonFinite { time, quantity } = &report.status {
         return Err(format!(
             "non-finite {quantity} at t = {time} s, {speed} km/h"
@@ -193,6 +216,58 @@ pub fn evaluate_system(
         .par_iter()
         .map(|&v| run_speed(settings, spec, modes, v))
         .collect();
+    combine(settings, runs)
+}
+
+/// [`evaluate_system`] of each of `specs` (or the reason there is none),
+/// on the shared `modes`: the same evaluations, with the runs of all the
+/// systems at each speed taken together ([`pancat_sim::simulate_batch`]:
+/// several runs at once on one core where they can be).
+pub fn evaluate_systems(
+    settings: &ObjectiveSettings,
+    specs: &[Result<SystemSpec, String>],
+    modes: &Arc<Modes>,
+) -> Vec<Evaluation> {
+    let mut runs: Vec<Vec<(Result<SpeedOutcome, String>, usize)>> =
+        vec![Vec::with_capacity(settings.speeds.len()); specs.len()];
+    let opts = run_options(settings);
+    for &speed in &settings.speeds {
+        // Each point's system at this speed; those that can run, together.
+        let mut built = Vec::with_capacity(specs.len());
+        for (i, spec) in specs.iter().enumerate() {
+            let Ok(spec) = spec else { continue };
+            let mut spec = spec.clone();
+            spec.speed_kmh = speed;
+            match pancat_sim::System::with_modes(&spec, modes.clone()) {
+                Err(e) => runs[i].push((Err(format!("rejected by the model: {e}")), 0)),
+                Ok(sys) => match check_statistics(settings, &sys, speed) {
+                    Err(e) => runs[i].push((Err(e), 1)),
+                    Ok(()) => built.push((i, sys)),
+                },
+            }
+        }
+        let systems: Vec<&pancat_sim::System> = built.iter().map(|(_, s)| s).collect();
+        let reports = pancat_sim::simulate_batch(&systems, &opts);
+        for ((i, _), report) in built.iter().zip(reports) {
+            runs[*i].push((measured(settings, speed, report), 1));
+        }
+    }
+    specs
+        .iter()
+        .zip(runs)
+        .map(|(spec, runs)| match spec {
+            Err(e) => Evaluation::failed(e.clone(), 0),
+            Ok(_) => combine(settings, runs),
+        })
+        .collect()
+}
+
+/// One system's evaluation from its runs at each speed, in speed order
+/// (each an outcome or why there is none, and the simulations it took).
+fn combine(
+    settings: &ObjectiveSettings,
+    runs: Vec<(Result<SpeedOutcome, String>, usize)>,
+) -> Evaluation {
     let simulations = runs.iter().map(|r| r.1).sum();
     let mut speeds = Vec::with_capacity(runs.len());
     for (r, _) in runs {
@@ -372,6 +447,16 @@ impl Objective for SimulationObjective {
         match self.system_at(x) {
             Ok(spec) => evaluate_system(&self.settings, &spec, self.modes.as_ref()),
             Err(e) => Evaluation::failed(e, 0),
+        }
+    }
+
+    fn evaluate_many(&self, xs: &[Vec<f64>]) -> Vec<Evaluation> {
+        match &self.modes {
+            Some(modes) => {
+                let specs: Vec<_> = xs.iter().map(|x| self.system_at(x)).collect();
+                evaluate_systems(&self.settings, &specs, modes)
+            }
+            None => xs.iter().map(|x| self.evaluate(x)).collect(),
         }
     }
 }

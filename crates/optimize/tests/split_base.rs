@@ -108,3 +108,27 @@ fn the_split_study_reports_what_the_plain_one_does() {
     assert_eq!(a.history, b.history);
     assert_eq!(a.best_system, b.best_system);
 }
+
+/// Points evaluated several at once (`Objective::evaluate_many`: the runs
+/// in lanes) give each point's evaluation alone, every number to the bit,
+/// for every study file: points inside and beyond the box, failed ones
+/// among them, several speeds, a statistic constraint, an active
+/// pantograph (which goes alone).
+#[test]
+fn points_evaluated_at_once_are_evaluated_as_alone() {
+    for name in [
+        "passive-170.json",
+        "robust-135-170-225.json",
+        "active-170.json",
+        "statistical-min-ideal.json",
+    ] {
+        let s = study(name);
+        let xs = points(&s);
+        let together = s.objective.evaluate_many(&xs);
+        assert_eq!(together.len(), xs.len());
+        for (x, e) in xs.iter().zip(&together) {
+            let alone = s.objective.evaluate(x);
+            assert_eq!(format!("{alone:?}"), format!("{e:?}"), "{name} at {x:?}");
+        }
+    }
+}

@@ -6,14 +6,15 @@
 //! stepping alone at M = 40, 80 and 160, to show its cost growing linearly
 //! with the number of kept modes (N = M); the stepping of the
 //! three-mass pantograph of `studies/systems/three-mass.json` under the same
-//! catenary at M = 20, to compare with the two-mass baseline's; and a run
+//! catenary at M = 20, to compare with the two-mass baseline's; four
+//! candidates of a search stepped together in lanes and one by one; and a run
 //! with the filtered statistics ([`pancat_sim::statistics`]) at M = 20 and
 //! 100, against the plain stepping.
 
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pancat_sim::{simulate, Catenary, Modes, RunOptions, System, SystemSpec};
+use pancat_sim::{simulate, simulate_batch, Catenary, Modes, RunOptions, System, SystemSpec};
 
 fn system(file: &str, m: usize) -> SystemSpec {
     let name = file.strip_suffix(".json").unwrap();
@@ -69,6 +70,28 @@ fn bench(c: &mut Criterion) {
     let sys = System::from_spec(&system("three-mass.json", 20)).unwrap();
     c.bench_function("three-mass time stepping 3 s M=20", |b| {
         b.iter(|| simulate(std::hint::black_box(&sys), &RunOptions::default()).unwrap())
+    });
+    // A search's four candidates (the ideal pantograph's head damping
+    // varied) in lanes ([`pancat_sim::simulate_batch`]) and one by one.
+    let spec = system("ideal.json", 20);
+    let modes = System::from_spec(&spec).unwrap().modes().clone();
+    let four: Vec<System> = (0..4)
+        .map(|i| {
+            let mut s = spec.clone();
+            s.pantographs[0].head_damping *= 1.0 + 0.1 * i as f64;
+            System::with_modes(&s, modes.clone()).unwrap()
+        })
+        .collect();
+    let refs: Vec<&System> = four.iter().collect();
+    c.bench_function("four candidates in lanes 3 s M=20", |b| {
+        b.iter(|| simulate_batch(std::hint::black_box(&refs), &RunOptions::default()))
+    });
+    c.bench_function("four candidates one by one 3 s M=20", |b| {
+        b.iter(|| {
+            for s in &refs {
+                simulate(std::hint::black_box(s), &RunOptions::default()).unwrap();
+            }
+        })
     });
     for m in [40, 80, 160] {
         let sys = System::from_spec(&baseline(m)).unwrap();

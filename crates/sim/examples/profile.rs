@@ -1,7 +1,8 @@
 //! Runs the baseline a number of times, for profilers (perf, callgrind):
-//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|build|step|whole] [SYSTEM]`
+//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|build|step|batch|whole] [SYSTEM]`
 //! (defaults 20, 100, whole, baseline.json) repeats the mode computation, the
-//! path's shapes, the time stepping or all of them, and prints the time per run of the fastest of 10
+//! path's shapes, the time stepping (`batch`: of four candidates at once,
+//! [`pancat_sim::simulate_batch`], the time per run), or all of them, and prints the time per run of the fastest of 10
 //! batches and the average (`build`: the system from its spec with the
 //! modes given, as a search builds each candidate). SYSTEM is a file of `studies/systems/` (e.g.
 //! `three-mass.json`).
@@ -24,6 +25,7 @@ fn main() {
     // The fastest of 10 batches: the least disturbed by the rest of the machine.
     let mut best = f64::INFINITY;
     let mut total = 0.0;
+    let mut batch = Vec::new();
     for _ in 0..10 {
         let t0 = std::time::Instant::now();
         for _ in 0..reps.div_ceil(10) {
@@ -43,13 +45,24 @@ fn main() {
                 "step" => {
                     acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
                 }
+                "batch" => {
+                    // Counted as one run each.
+                    if batch.is_empty() {
+                        batch = four(&spec, &sys);
+                    }
+                    let refs: Vec<&System> = batch.iter().collect();
+                    for r in pancat_sim::simulate_batch(&refs, &RunOptions::default()) {
+                        acc += r.unwrap().pantographs[0].delta_f / 4.0;
+                    }
+                }
                 _ => {
                     let sys = System::from_spec(&spec).unwrap();
                     acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
                 }
             }
         }
-        let per = t0.elapsed().as_secs_f64() / reps.div_ceil(10) as f64;
+        let runs = if what == "batch" { 4 } else { 1 };
+        let per = t0.elapsed().as_secs_f64() / (runs * reps.div_ceil(10)) as f64;
         best = best.min(per);
         total += per / 10.0;
     }
@@ -58,4 +71,16 @@ fn main() {
         best * 1e3,
         total * 1e3
     );
+}
+
+/// Four candidates of a search: `spec` with the head damping varied, on
+/// the modes of `sys`.
+fn four(spec: &pancat_sim::SystemSpec, sys: &System) -> Vec<System> {
+    (0..4)
+        .map(|i| {
+            let mut s = spec.clone();
+            s.pantographs[0].head_damping *= 1.0 + 0.1 * i as f64;
+            System::with_modes(&s, sys.modes().clone()).unwrap()
+        })
+        .collect()
 }

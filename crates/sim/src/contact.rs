@@ -20,14 +20,33 @@
 //! every quantity reported. Separation times are located between steps by
 //! linear interpolation of the compression (see [`crate::metrics`]).
 
+use crate::lanes::Real;
+
 /// Compression force of the shoe spring (negative when it would be in tension), N.
 #[inline(always)]
 pub fn compression(uplift_force: f64, shoe_stiffness: f64, y_head: f64, y_cat: f64) -> f64 {
+    compression_of(uplift_force, shoe_stiffness, y_head, y_cat)
+}
+
+/// [`compression`] over any [`Real`] (a batch's runs lane by lane).
+#[inline(always)]
+pub(crate) fn compression_of<T: Real>(
+    uplift_force: T,
+    shoe_stiffness: T,
+    y_head: T,
+    y_cat: T,
+) -> T {
     uplift_force + shoe_stiffness * (y_head - y_cat)
 }
 
 /// The contact force: the compression when positive, else 0 (loss of contact), N.
 #[inline(always)]
 pub fn contact_force(compression: f64) -> f64 {
-    compression.max(0.0)
+    contact_force_of(compression)
+}
+
+/// [`contact_force`] over any [`Real`].
+#[inline(always)]
+pub(crate) fn contact_force_of<T: Real>(compression: T) -> T {
+    compression.max(T::splat(0.0))
 }

@@ -8,18 +8,20 @@ use serde::Serialize;
 
 use crate::error::SimError;
 use crate::integrator::dispatch;
-use crate::integrator::{LeanStep, Rk4};
 use crate::metrics::{ContactMetrics, ContactMonitor};
-use crate::observe::{ContactSample, Observer};
-use crate::pantograph::Stop;
+use crate::observe::Observer;
 use crate::spec::SystemSpec;
 use crate::statistics::StatisticsRecorder;
 use crate::system::System;
-use crate::trace::{History, Sample, Snapshot, LOWER_MASSES};
+use crate::trace::{History, Snapshot, LOWER_MASSES};
 
+mod batch;
 mod checks;
+mod driver;
 
-use checks::{after_step, diverged};
+pub use batch::{groups_in_lanes, simulate_batch};
+
+use driver::Run;
 
 /// What to record besides the metrics.
 #[derive(Debug, Clone, Default)]
@@ -166,11 +168,26 @@ fn observe_sample(
     p: usize,
     t: f64,
     y: &[f64],
+    sample: (f64, f64, f64),
+    monitor: &mut ContactMonitor,
+    recorder: Option<&mut StatisticsRecorder>,
+) -> (f64, f64, f64) {
+    let states = &y[sys.pantograph_offset(p)..];
+    observe_sample_at(sys, p, t, states, sample, monitor, recorder)
+}
+
+/// [`observe_sample`] with pantograph `p`'s states `states` given.
+#[inline(always)]
+fn observe_sample_at(
+    sys: &System,
+    p: usize,
+    t: f64,
+    states: &[f64],
     (y_cat, compression, rest): (f64, f64, f64),
     monitor: &mut ContactMonitor,
     recorder: Option<&mut StatisticsRecorder>,
 ) -> (f64, f64, f64) {
-    let actuator = sys.pantographs[p].actuator_force(&y[sys.pantograph_offset(p)..]);
+    let actuator = sys.pantographs[p].actuator_force(states);
     let x = sys.position(p, t);
     let uplift = y_cat - rest;
     monitor.observe(t, x, uplift, compression, actuator);
@@ -238,200 +255,9 @@ fn simulate_n<F: crate::arith::MulAdd>(
     n_p: usize,
     ns: usize,
 ) -> Result<RunReport, SimError> {
-    let dt = sys.time_step;
-    let steps = sys.steps;
-    let history_len = opts
-        .history_every
-        .map(|every| (steps / every.max(1) + 1) * n_p);
-    if let Some(len) = history_len {
-        let bytes = len.saturating_mul(std::mem::size_of::<Sample>());
-        if bytes > MAX_HISTORY_BYTES {
-            return Err(SimError::Resource(format!(
-                "the history would take {:.1} GiB (limit {:.1} GiB): record every k-th step instead",
-                bytes as f64 / (1u64 << 30) as f64,
-                MAX_HISTORY_BYTES as f64 / (1u64 << 30) as f64
-            )));
-        }
-    }
-    let mut history = history_len.map(|len| History {
-        samples: Vec::with_capacity(len),
-        masses: sys
-            .pantographs
-            .iter()
-            .map(|p| p.n_masses())
-            .max()
-            .unwrap_or(2),
-    });
-    let snapshot_steps: Vec<usize> = opts
-        .snapshot_times
-        .iter()
-        .map(|t| ((t / dt).round().max(0.0) as usize).min(steps))
-        .collect();
-    let mut snapshots = Vec::new();
-    let mut monitors: Vec<ContactMonitor> = (0..n_p)
-        .map(|p| {
-            let (from, to) = window(sys, p);
-            let pant = &sys.pantographs[p];
-            ContactMonitor::new(&pant.name, from, to, pant.gains().is_some())
-        })
-        .collect();
-    let statistics = sys.statistics.as_ref().ok().filter(|_| opts.statistics);
-    let mut recorder = statistics.map(|st| StatisticsRecorder::new(sys, st));
-    let mut rk4 = Rk4::new(sys);
-    let mut y = sys.initial_state();
-    let mut stops = vec![Stop::Free; n_p];
-    let mut phi = vec![0.0; sys.n_modes()];
-    let mut last_contacts = vec![None; n_p];
-    let n = sys.n_modes();
-    let mut status = RunStatus::Completed;
-    let mut reached = 0;
-    // One or two pantographs and nothing recorded but their metrics and
-    // statistics (a search's runs): the lean steps (`integrator/lean.rs`, the same bits) up to
-    // the last step, which the general loop takes with the last sample.
-    let lean = (ns != 0 && observers.is_empty() && history.is_none() && snapshot_steps.is_empty())
-        .then(|| rk4.lean(sys))
-        .flatten();
-    let mut first = 0;
-    if let Some(lean) = &lean {
-        let mut st = LeanStep::default();
-        let mut contacts = [None; 2];
-        let contacts = &mut contacts[..n_p];
-        for k in 0..steps - 1 {
-            let t = k as f64 * dt;
-            lean.begin::<F>(&mut st, sys, k, &y, &stops, n_p, ns, contacts);
-            if let Some(s) = diverged(sys, &y, contacts, k, t, &mut reached) {
-                status = s;
-                break;
-            }
-            for (p, contact) in contacts.iter().enumerate() {
-                let Some((y_cat, compression)) = *contact else {
-                    continue;
-                };
-                let sample = (y_cat, compression, st.rest(p));
-                observe_sample(sys, p, t, &y, sample, &mut monitors[p], recorder.as_mut());
-            }
-            if let Some(r) = recorder.as_mut() {
-                r.observe_supports(t, &y[..n]);
-            }
-            reached = k;
-            lean.complete::<F>(&mut st, sys, k, &mut y, &mut stops, n_p, ns);
-            if let Some(s) = after_step(sys, &mut y, k, t, &mut reached) {
-                status = s;
-                break;
-            }
-            first = k + 1;
-        }
-        lean.hand_over(&st, &mut rk4, first);
-    }
-    // (None left after a stop.)
-    let first = if status == RunStatus::Completed {
-        first
-    } else {
-        steps + 1
-    };
-    for k in first..=steps {
-        let t = k as f64 * dt;
-        // The sample at t: from the step's first stage, or (last sample) computed here.
-        if k < steps {
-            last_contacts
-                .copy_from_slice(&rk4.begin_n::<F>(sys, t, &y, &stops, n_p, ns, k > 0)[..n_p]);
-        } else {
-            for (p, c) in last_contacts.iter_mut().enumerate() {
-                *c = sys.contact(p, t, &y, &mut phi);
-            }
-        }
-        let contacts: &[Option<(f64, f64)>] = &last_contacts;
-        if let Some(s) = diverged(sys, &y, contacts, k, t, &mut reached) {
-            status = s;
-            break;
-        }
-        let record = opts.history_every.is_some_and(|e| k % e.max(1) == 0);
-        for (p, (monitor, contact)) in monitors[..n_p].iter_mut().zip(contacts).enumerate() {
-            let Some((y_cat, compression)) = *contact else {
-                continue;
-            };
-            let s = &y[sys.pantograph_offset(p)..];
-            let rest = if k < steps {
-                rk4.rest(p)
-            } else {
-                sys.modes.static_profile(sys.position(p, t))
-            };
-            let sample = (y_cat, compression, rest);
-            let (x, uplift, actuator) =
-                observe_sample(sys, p, t, &y, sample, monitor, recorder.as_mut());
-            if !observers.is_empty() {
-                let sample = ContactSample {
-                    t,
-                    pantograph: p,
-                    x,
-                    y_cat,
-                    uplift,
-                    compression,
-                    actuator,
-                    states: &s[..sys.pantographs[p].n_states()],
-                };
-                for o in observers.iter_mut() {
-                    o.contact(&sample);
-                }
-            }
-            if record {
-                if let Some(h) = history.as_mut() {
-                    h.samples.push(Sample {
-                        t,
-                        pantograph: p,
-                        x,
-                        y_cat,
-                        y_head: s[0],
-                        y_frame: s[2],
-                        y_lower: lower_masses(&sys.pantographs[p], s),
-                        f_contact: compression.max(0.0),
-                        f_actuator: actuator,
-                    });
-                }
-            }
-        }
-        if let Some(r) = recorder.as_mut() {
-            r.observe_supports(t, &y[..n]);
-        }
-        for o in observers.iter_mut() {
-            o.modal(t, &y[..n]);
-        }
-        for _ in snapshot_steps.iter().filter(|&&s| s == k) {
-            snapshots.push(snapshot(sys, t, &y, opts.snapshot_points));
-        }
-        reached = k;
-        if k == steps {
-            break;
-        }
-        rk4.complete_n::<F>(sys, t, dt, &mut y, &mut stops, n_p, ns);
-        if let Some(s) = after_step(sys, &mut y, k, t, &mut reached) {
-            status = s;
-            break;
-        }
-    }
-    let mut pantographs: Vec<ContactMetrics> =
-        monitors.into_iter().map(ContactMonitor::finish).collect();
-    if let (Some(st), Some(r)) = (statistics, &recorder) {
-        let stats = crate::statistics::compute(st, r);
-        for (m, s) in pantographs.iter_mut().zip(stats) {
-            if let Some((st, detail)) = s {
-                m.statistics = Some(st);
-                m.statistics_detail = Some(detail);
-            }
-        }
-    }
-    Ok(RunReport {
-        system: sys.name.clone(),
-        speed_kmh: sys.speed * 3.6,
-        status,
-        time_reached: reached as f64 * dt,
-        steps: reached,
-        modes: n,
-        pantographs,
-        warnings: sys.warnings.clone(),
-        history,
-        snapshots,
-    })
+    let mut run = Run::new(sys, opts, n_p, ns != 0 && observers.is_empty())?;
+    run.lean_steps::<F>(sys, 0, n_p, ns);
+    Ok(run.finish::<F>(sys, opts, observers, n_p, ns))
 }
 
 fn snapshot(sys: &System, t: f64, y: &[f64], points: usize) -> Snapshot {

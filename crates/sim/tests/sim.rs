@@ -10,6 +10,7 @@ mod common;
 mod actuator_lag;
 mod analysis;
 mod bad_elements;
+mod batch;
 mod decay;
 mod eigen;
 mod elements;

@@ -70,24 +70,39 @@ pub fn evaluate(
 ) -> Vec<Evaluation> {
     // The best cost seen so far, for the progress display only.
     let shown = Mutex::new(f64::INFINITY);
-    range
+    // Points a few at a time, which the objective may evaluate at once
+    // ([`Objective::evaluate_many`]: a batch of runs on one core).
+    let starts: Vec<usize> = range.clone().step_by(AT_ONCE).collect();
+    let chunks: Vec<Vec<Evaluation>> = starts
         .into_par_iter()
-        .map(|i| {
+        .map(|start| {
+            let points: Vec<Vec<f64>> = (start..(start + AT_ONCE).min(range.end))
+                .map(|i| grid_point(space, axes, i))
+                .collect();
             if progress.cancelled() {
-                return Evaluation::failed("cancelled", 0);
+                return points
+                    .iter()
+                    .map(|_| Evaluation::failed("cancelled", 0))
+                    .collect();
             }
-            let x = grid_point(space, axes, i);
-            let e = objective.evaluate(&x);
-            let best = {
-                let mut b = shown.lock().unwrap_or_else(|p| p.into_inner());
-                *b = b.min(e.cost);
-                *b
-            };
-            progress.evaluated(best);
-            e
+            let evaluations = objective.evaluate_many(&points);
+            for e in &evaluations {
+                let best = {
+                    let mut b = shown.lock().unwrap_or_else(|p| p.into_inner());
+                    *b = b.min(e.cost);
+                    *b
+                };
+                progress.evaluated(best);
+            }
+            evaluations
         })
-        .collect()
+        .collect();
+    chunks.into_iter().flatten().collect()
 }
+
+/// How many grid points go to the objective at once: the width of a
+/// batch of simulation runs ([`pancat_sim::simulate_batch`]).
+const AT_ONCE: usize = 4;
 
 /// Records the evaluations of every grid point, in index order (point `i`
 /// is `evaluations[i]`), and returns the grid's outcome.

@@ -34,9 +34,13 @@ use super::{modal_view, reduce_one, PantScratch, Pass, Rk4};
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::contact;
+use crate::lanes::Real;
 use crate::pantograph::{Pantograph, Stop, MAX_STATES};
 use crate::path::{point_time, PathShapes};
 use crate::system::System;
+
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 
 /// The most pantographs the lean steps take (the one-pass step's).
 const MAX_P: usize = 2;
@@ -114,8 +118,23 @@ impl Rk4 {
 
 /// `y + a·k`, element by element (the RK4 stage state).
 #[inline(always)]
-fn along(y: &[f64; 5], a: f64, k: &[f64; 5]) -> [f64; 5] {
-    std::array::from_fn(|j| y[j] + a * k[j])
+fn along<T: Real>(y: &[T; 5], a: T, k: &[T; 5]) -> [T; 5] {
+    let mut out = *y;
+    for j in 0..5 {
+        out[j] = y[j] + a * k[j];
+    }
+    out
+}
+
+/// The RK4 update `y0 + a (k1 + 2 (k2 + k3) + k4)` (a = h/6).
+#[inline(always)]
+fn rk4_update<T: Real>(y0: &[T; 5], k: [&[T; 5]; 4], a: T) -> [T; 5] {
+    let mut out = *y0;
+    for j in 0..5 {
+        let sum = k[0][j] + T::splat(2.0) * (k[1][j] + k[2][j]);
+        out[j] = y0[j] + a * (sum + k[3][j]);
+    }
+    out
 }
 
 /// What a lean step carries from its first half to its second and on to
@@ -227,31 +246,86 @@ impl Lean {
         n_p: usize,
         ns: usize,
     ) {
-        let (s, nb, j) = (self.stride, self.nb, 2 * k);
-        let dt = sys.time_step;
-        let pts = &self.path.data()[j * s..(j + 5) * s];
+        let under = self.under(sys, k, n_p);
+        self.stages(st, sys, k, y, stops, n_p, ns, under);
+        self.pass::<F>(st, sys, k, y, stops, n_p, ns, under);
+    }
+
+    /// Whether each pantograph is under the catenary at step `k`'s middle
+    /// (`[0][p]`) and end (`[1][p]`).
+    #[inline(always)]
+    pub(crate) fn under(&self, sys: &System, k: usize, n_p: usize) -> [[bool; MAX_P]; 2] {
         let mut under = [[false; MAX_P]; 2];
         for p in 0..n_p {
             for (i, u) in under.iter_mut().enumerate() {
-                u[p] = sys.under_catenary(sys.position(p, point_time(j + 1 + i, dt)));
+                u[p] =
+                    sys.under_catenary(sys.position(p, point_time(2 * k + 1 + i, sys.time_step)));
             }
         }
-        let (modal, pant_states) = y.split_at_mut(self.off);
-        let (z, zd) = modal.split_at_mut(nb * LANES);
-        let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
+        under
+    }
+
+    /// The pantographs' four stages of step `k` and their update (the
+    /// first part of [`Lean::complete`]).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn stages(
+        &self,
+        st: &mut LeanStep,
+        sys: &System,
+        k: usize,
+        y: &mut [f64],
+        stops: &[Stop],
+        n_p: usize,
+        ns: usize,
+        under: [[bool; MAX_P]; 2],
+    ) {
+        let dt = sys.time_step;
+        let pts = self.points(k);
+        let pant_states = &mut y[self.off..];
         if self.plain && ns == 5 {
             self.plain_stages(st, sys, pant_states, stops, pts, n_p, under);
         } else {
             // Written out stage by stage, so that each is compiled for its pass.
-            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
+            let args = (sys, &mut *pant_states, stops, pts, n_p, ns);
             self.stage(st, args, Pass::First, under[0]);
-            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
+            let args = (sys, &mut *pant_states, stops, pts, n_p, ns);
             self.stage(st, args, Pass::Second, under[0]);
-            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
+            let args = (sys, &mut *pant_states, stops, pts, n_p, ns);
             self.stage(st, args, Pass::Third, under[1]);
             let pants = &mut st.pant[..n_p];
             pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, n_p, ns);
         }
+    }
+
+    /// Step `k`'s window of the path: its start, middle and end and the
+    /// next step's middle and end.
+    #[inline(always)]
+    fn points(&self, k: usize) -> &[Block] {
+        let s = self.stride;
+        &self.path.data()[2 * k * s..(2 * k + 5) * s]
+    }
+
+    /// The pass over the modes of step `k` after its stages, and the stops
+    /// at its end (the second part of [`Lean::complete`]).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn pass<F: MulAdd>(
+        &self,
+        st: &mut LeanStep,
+        sys: &System,
+        k: usize,
+        y: &mut [f64],
+        stops: &mut [Stop],
+        n_p: usize,
+        ns: usize,
+        under: [[bool; MAX_P]; 2],
+    ) {
+        let (nb, dt) = (self.nb, sys.time_step);
+        let pts = self.points(k);
+        let (modal, _) = y.split_at_mut(self.off);
+        let (z, zd) = modal.split_at_mut(nb * LANES);
+        let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
         let view = |i: usize, p: usize| self.view(pts, i, p);
         let ahead = self.ahead;
         // With the next step's shapes given, the next step's sums come back.
@@ -340,8 +414,7 @@ impl Lean {
         }
         let a = dt / 6.0;
         for p in 0..n_p {
-            let sum: [f64; 5] = std::array::from_fn(|j| k1[p][j] + 2.0 * (k2[p][j] + k3[p][j]));
-            let y: [f64; 5] = std::array::from_fn(|j| y0[p][j] + a * (sum[j] + k4[p][j]));
+            let y = rk4_update(&y0[p], [&k1[p], &k2[p], &k3[p], &k4[p]], a);
             states[5 * p..5 * p + 5].copy_from_slice(&y);
         }
     }

@@ -69,7 +69,7 @@ use crate::system::System;
 mod lean;
 mod onepass;
 
-pub(crate) use lean::LeanStep;
+pub(crate) use lean::{Lean, LeanStep};
 mod points;
 mod stages;
 

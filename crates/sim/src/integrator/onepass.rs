@@ -29,6 +29,7 @@
 
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
+use crate::lanes::{Lanes, Real, WIDTH};
 use crate::system::System;
 
 #[cfg(target_arch = "x86_64")]
@@ -153,24 +154,34 @@ impl Reduction {
     /// for stages 3 and 4, `f[1]` for stage 4).
     #[inline(always)]
     pub(crate) fn wire(&self, p: usize, s: usize, h: f64, f: &[[f64; 2]; 4], n_p: usize) -> f64 {
-        let h2 = 0.5 * h;
-        match s {
-            0 => self.s1[p],
-            1 => self.m_z[p] + h2 * self.m_zd[p],
-            2 => {
-                let mut a = self.m_a[p];
-                for q in 0..n_p {
-                    a += f[0][q] * self.m_1[p][q];
-                }
-                self.m_z[p] + h2 * self.m_zd[p] + 0.25 * h * h * a
-            }
-            _ => {
-                let mut a = self.e_a[p] - h2 * self.e_b[p];
-                for q in 0..n_p {
-                    a += f[1][q] * self.e_m[p][q] - h2 * f[0][q] * self.e_c1[p][q];
-                }
-                self.e_z[p] + h * self.e_zd[p] + 0.5 * h * h * a
-            }
+        self.sums(p).wire(s, h, f, n_p)
+    }
+
+    /// The sums of one pantograph (the second's zero).
+    #[inline(always)]
+    pub(crate) fn one(s: WireSums<f64>) -> Reduction {
+        let mut r = Reduction::default();
+        (r.s1[0], r.m_z[0], r.m_zd[0], r.m_a[0]) = (s.s1, s.m_z, s.m_zd, s.m_a);
+        (r.e_z[0], r.e_zd[0], r.e_a[0], r.e_b[0]) = (s.e_z, s.e_zd, s.e_a, s.e_b);
+        (r.m_1[0][0], r.e_c1[0][0], r.e_m[0][0]) = (s.m_1[0], s.e_c1[0], s.e_m[0]);
+        r
+    }
+
+    /// Pantograph `p`'s sums.
+    #[inline(always)]
+    pub(crate) fn sums(&self, p: usize) -> WireSums<f64> {
+        WireSums {
+            s1: self.s1[p],
+            m_z: self.m_z[p],
+            m_zd: self.m_zd[p],
+            m_a: self.m_a[p],
+            m_1: self.m_1[p],
+            e_z: self.e_z[p],
+            e_zd: self.e_zd[p],
+            e_a: self.e_a[p],
+            e_b: self.e_b[p],
+            e_c1: self.e_c1[p],
+            e_m: self.e_m[p],
         }
     }
 
@@ -178,6 +189,118 @@ impl Reduction {
     #[inline(always)]
     pub(crate) fn start(&self, p: usize) -> f64 {
         self.s1[p]
+    }
+}
+
+/// One pantograph's part of a [`Reduction`] over any [`Real`] (a batch's
+/// runs lane by lane, [`crate::lanes`]): the one home of the stages' wire
+/// heights.
+#[derive(Clone, Copy)]
+pub(crate) struct WireSums<T> {
+    s1: T,
+    m_z: T,
+    m_zd: T,
+    m_a: T,
+    m_1: [T; 2],
+    e_z: T,
+    e_zd: T,
+    e_a: T,
+    e_b: T,
+    e_c1: [T; 2],
+    e_m: [T; 2],
+}
+
+impl<T: Real> WireSums<T> {
+    /// [`Reduction::wire`] for these sums.
+    #[inline(always)]
+    pub(crate) fn wire(&self, s: usize, h: f64, f: &[[T; 2]; 4], n_p: usize) -> T {
+        let h2 = T::splat(0.5 * h);
+        match s {
+            0 => self.s1,
+            1 => self.m_z + h2 * self.m_zd,
+            2 => {
+                let mut a = self.m_a;
+                for q in 0..n_p {
+                    a = a + f[0][q] * self.m_1[q];
+                }
+                self.m_z + h2 * self.m_zd + T::splat(0.25 * h * h) * a
+            }
+            _ => {
+                let mut a = self.e_a - h2 * self.e_b;
+                for q in 0..n_p {
+                    a = a + (f[1][q] * self.e_m[q] - h2 * f[0][q] * self.e_c1[q]);
+                }
+                self.e_z + T::splat(h) * self.e_zd + T::splat(0.5 * h * h) * a
+            }
+        }
+    }
+}
+
+impl WireSums<Lanes> {
+    /// Lane `c`.
+    #[inline(always)]
+    pub(crate) fn lane(&self, c: usize) -> WireSums<f64> {
+        WireSums {
+            s1: self.s1.0[c],
+            m_z: self.m_z.0[c],
+            m_zd: self.m_zd.0[c],
+            m_a: self.m_a.0[c],
+            m_1: [self.m_1[0].0[c], self.m_1[1].0[c]],
+            e_z: self.e_z.0[c],
+            e_zd: self.e_zd.0[c],
+            e_a: self.e_a.0[c],
+            e_b: self.e_b.0[c],
+            e_c1: [self.e_c1[0].0[c], self.e_c1[1].0[c]],
+            e_m: [self.e_m[0].0[c], self.e_m[1].0[c]],
+        }
+    }
+
+    /// One pantograph's sums from its eight sums with the state (in the
+    /// order of `avx2::Sums`: φ1·z, φm·z, φm·ż, φm·a0, φe·z, φe·ż, φe·a0,
+    /// φe·b0) and its three products of shapes alone (φm·φ1, φe·(cφ1),
+    /// φe·φm), the same for every lane.
+    #[inline(always)]
+    pub(crate) fn from_parts(s: [Lanes; 8], [m_1, e_c1, e_m]: [f64; 3]) -> Self {
+        let zero = Lanes::splat(0.0);
+        WireSums {
+            s1: s[0],
+            m_z: s[1],
+            m_zd: s[2],
+            m_a: s[3],
+            m_1: [Lanes::splat(m_1), zero],
+            e_z: s[4],
+            e_zd: s[5],
+            e_a: s[6],
+            e_b: s[7],
+            e_c1: [Lanes::splat(e_c1), zero],
+            e_m: [Lanes::splat(e_m), zero],
+        }
+    }
+
+    /// Lane `c` is `sums[c]`.
+    #[inline(always)]
+    pub(crate) fn gather(sums: [WireSums<f64>; WIDTH]) -> Self {
+        macro_rules! l {
+            ($f:ident) => {
+                Lanes::from_fn(|c| sums[c].$f)
+            };
+            ($f:ident, $q:expr) => {
+                Lanes::from_fn(|c| sums[c].$f[$q])
+            };
+        }
+        WireSums {
+            s1: l!(s1),
+            m_z: l!(m_z),
+            m_zd: l!(m_zd),
+            m_a: l!(m_a),
+            m_1: [l!(m_1, 0), l!(m_1, 1)],
+            e_z: l!(e_z),
+            e_zd: l!(e_zd),
+            e_a: l!(e_a),
+            e_b: l!(e_b),
+            e_c1: [l!(e_c1, 0), l!(e_c1, 1)],
+            e_m: [l!(e_m, 0), l!(e_m, 1)],
+        }
     }
 }
 

@@ -27,7 +27,90 @@
 // Loops over masses index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
 
+use super::element::LinkLaw;
 use super::{Pantograph, Stop, MAX_MASSES};
+use crate::lanes::{Lanes, Real, WIDTH};
+
+/// A plain two-mass pantograph's right-hand side
+/// ([`Pantograph::two_mass_rates`]) over any [`Real`]: one pantograph's,
+/// or several runs' lane by lane ([`crate::lanes`]), less the actuator
+/// force, which the caller gives.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TwoMassLaw<T> {
+    head: LinkLaw<T>,
+    frame: LinkLaw<T>,
+    series_k: T,
+    series_rate: T,
+    /// Whether there is a series suspension (the same in every lane).
+    pub(crate) has_series: bool,
+    /// F_0, N.
+    pub(crate) uplift_force: T,
+    /// K_s, N/m.
+    pub(crate) shoe_stiffness: T,
+    inv_mass: [T; 2],
+    total_mass: T,
+}
+
+impl<T: Real> TwoMassLaw<T> {
+    /// The rates at the state `s` (`y_1, ẏ_1, y_2, ẏ_2, y_s`) under the
+    /// contact force `contact_force` (N) and the actuator force `act` (N),
+    /// with a stop `engaged` or not: the same operations on the same
+    /// values in the same order as [`Pantograph::derivatives`] for such a
+    /// pantograph.
+    #[inline(always)]
+    pub(crate) fn rates(&self, s: &[T; 5], contact_force: T, act: T, engaged: T::Mask) -> [T; 5] {
+        let l0 = self.head.force_between(s[0] - s[2], s[1] - s[3]);
+        // The series spring on the frame (K_sf = 0 without one).
+        let l1 = self.frame.force_to_ground(act, s[2], s[3]) - self.series_k * (s[2] - s[4]);
+        let head_external = self.uplift_force - contact_force;
+        let mut out = [
+            s[1],
+            (head_external + l0) * self.inv_mass[0],
+            s[3],
+            (l1 - l0) * self.inv_mass[1],
+            if self.has_series {
+                self.series_rate * (s[2] - s[4])
+            } else {
+                T::splat(0.0)
+            },
+        ];
+        if T::any(engaged) {
+            // A two-mass pantograph's stops are on its one inner link.
+            let a = (head_external + l1) / self.total_mass;
+            out[1] = T::select(engaged, a, out[1]);
+            out[3] = T::select(engaged, a, out[3]);
+        }
+        out
+    }
+}
+
+impl TwoMassLaw<Lanes> {
+    /// Lane `c` is `laws[c]`, or `None` where they differ in whether they
+    /// have a series suspension.
+    #[inline(always)]
+    pub(crate) fn gather(laws: &[TwoMassLaw<f64>; WIDTH]) -> Option<Self> {
+        let has_series = laws[0].has_series;
+        if laws.iter().any(|l| l.has_series != has_series) {
+            return None;
+        }
+        macro_rules! l {
+            ($($f:tt)+) => {
+                Lanes::from_fn(|c| laws[c].$($f)+)
+            };
+        }
+        Some(TwoMassLaw {
+            head: LinkLaw::gather(std::array::from_fn(|c| laws[c].head)),
+            frame: LinkLaw::gather(std::array::from_fn(|c| laws[c].frame)),
+            series_k: l!(series_k),
+            series_rate: l!(series_rate),
+            has_series,
+            uplift_force: l!(uplift_force),
+            shoe_stiffness: l!(shoe_stiffness),
+            inv_mass: [l!(inv_mass[0]), l!(inv_mass[1])],
+            total_mass: l!(total_mass),
+        })
+    }
+}
 
 impl Pantograph {
     /// The actuator force F_act for a state `s`, N (0 when passive; the
@@ -212,33 +295,29 @@ impl Pantograph {
         contact_force: f64,
         engaged: Stop,
     ) -> [f64; 5] {
-        let l0 = self.links[0].force_between(s[0] - s[2], s[1] - s[3]);
         let act = if self.active {
             self.feedback_n(s, 2)
         } else {
             0.0
         };
-        // The series spring on the frame (K_sf = 0 without one).
-        let l1 = self.links[1].force_to_ground(act, s[2], s[3]) - self.series_k * (s[2] - s[4]);
-        let head_external = self.uplift_force - contact_force;
-        let mut out = [
-            s[1],
-            (head_external + l0) * self.inv_mass[0],
-            s[3],
-            (l1 - l0) * self.inv_mass[1],
-            if self.series.is_some() {
-                self.series_rate * (s[2] - s[4])
-            } else {
-                0.0
-            },
-        ];
-        if engaged != Stop::Free {
-            // A two-mass pantograph's stops are on its one inner link.
-            let a = (head_external + l1) / (self.mass[0] + self.mass[1]);
-            out[1] = a;
-            out[3] = a;
+        let law = self.two_mass_law();
+        law.rates(s, contact_force, act, engaged != Stop::Free)
+    }
+
+    /// A plain two-mass pantograph's coefficients as a [`TwoMassLaw`].
+    #[inline(always)]
+    pub(crate) fn two_mass_law(&self) -> TwoMassLaw<f64> {
+        TwoMassLaw {
+            head: self.links[0].law(),
+            frame: self.links[1].law(),
+            series_k: self.series_k,
+            series_rate: self.series_rate,
+            has_series: self.series.is_some(),
+            uplift_force: self.uplift_force,
+            shoe_stiffness: self.shoe_stiffness,
+            inv_mass: [self.inv_mass[0], self.inv_mass[1]],
+            total_mass: self.mass[0] + self.mass[1],
         }
-        out
     }
 
     /// Applies the stop logic at a step boundary (Appendix B): when the

@@ -16,8 +16,9 @@
 //! 1. its coefficient(s) as a field of [`LinkElements`], with its rule in
 //!    [`LinkElements::check`] (and its list in [`crate::spec::LumpedSpec`],
 //!    read by [`LinkElements::from_lists`]);
-//! 2. its force term in [`LinkElements::force_between`] and
-//!    [`LinkElements::force_to_ground`], **after** the existing terms, so
+//! 2. its force term in `LinkLaw::force_between` and
+//!    `LinkLaw::force_to_ground` (which [`LinkElements`]' forces are,
+//!    and a batch of runs evaluates lane by lane), **after** the existing terms, so
 //!    that the sums of the existing elements keep their order and the
 //!    thesis's numbers their bits;
 //! 3. its linearisation about the static equilibrium:
@@ -37,6 +38,7 @@
 use serde::Serialize;
 
 use crate::error::{invalid, non_negative, SimError};
+use crate::lanes::{Lanes, Real, WIDTH};
 
 /// The elements of one link, in parallel (SI: N/m, N·s/m).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -79,7 +81,7 @@ impl LinkElements {
     /// −B v − K d − B₁ min(v, 0).
     #[inline(always)]
     pub fn force_between(&self, d: f64, v: f64) -> f64 {
-        -self.damping * v - self.stiffness * d - self.one_way_damping * v.min(0.0)
+        self.law().force_between(d, v)
     }
 
     /// The force on the bottom mass of its link to the ground, added to
@@ -90,7 +92,17 @@ impl LinkElements {
     /// kept to the bit.)
     #[inline(always)]
     pub fn force_to_ground(&self, start: f64, d: f64, v: f64) -> f64 {
-        start - self.damping * v - self.one_way_damping * v.min(0.0) - self.stiffness * d
+        self.law().force_to_ground(start, d, v)
+    }
+
+    /// The coefficients as a [`LinkLaw`].
+    #[inline(always)]
+    pub(crate) fn law(&self) -> LinkLaw<f64> {
+        LinkLaw {
+            damping: self.damping,
+            stiffness: self.stiffness,
+            one_way_damping: self.one_way_damping,
+        }
     }
 
     /// Stiffness of the linearised link (what it adds to K), N/m.
@@ -112,6 +124,42 @@ impl LinkElements {
     /// The largest stiffness the link can exert, N/m.
     pub fn largest_stiffness(&self) -> f64 {
         self.stiffness
+    }
+}
+
+/// A link's force law over any [`Real`]: one run's coefficients, or
+/// several runs' lane by lane ([`crate::lanes`]). [`LinkElements`] forces
+/// are these; a new element's term goes here (see the module docs).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkLaw<T> {
+    pub(crate) damping: T,
+    pub(crate) stiffness: T,
+    pub(crate) one_way_damping: T,
+}
+
+impl<T: Real> LinkLaw<T> {
+    /// [`LinkElements::force_between`].
+    #[inline(always)]
+    pub(crate) fn force_between(&self, d: T, v: T) -> T {
+        -self.damping * v - self.stiffness * d - self.one_way_damping * v.min(T::splat(0.0))
+    }
+
+    /// [`LinkElements::force_to_ground`].
+    #[inline(always)]
+    pub(crate) fn force_to_ground(&self, start: T, d: T, v: T) -> T {
+        start - self.damping * v - self.one_way_damping * v.min(T::splat(0.0)) - self.stiffness * d
+    }
+}
+
+impl LinkLaw<Lanes> {
+    /// Lane `c` is `laws[c]`.
+    #[inline(always)]
+    pub(crate) fn gather(laws: [LinkLaw<f64>; WIDTH]) -> Self {
+        LinkLaw {
+            damping: Lanes::from_fn(|c| laws[c].damping),
+            stiffness: Lanes::from_fn(|c| laws[c].stiffness),
+            one_way_damping: Lanes::from_fn(|c| laws[c].one_way_damping),
+        }
     }
 }
 

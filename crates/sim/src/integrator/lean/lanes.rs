@@ -1,0 +1,436 @@
+//! The lean step for [`WIDTH`] runs at once, one per lane of the vector
+//! instructions ([`crate::lanes`]): runs of one plain passive two-mass
+//! pantograph each on one path (a search's candidates, which differ only
+//! in their pantographs). One run's step is a chain of dependent
+//! operations with a fixed cost (the pantograph's four stages, the
+//! contact, the sums' lanes folded) beside its pass over the modes; in
+//! lanes the chain and the fixed cost are shared by the batch, and the
+//! pass takes mode by mode each run's value in its lane, with the mode's
+//! coefficients and shapes, which the runs share, read once.
+//!
+//! Each lane takes the same operations in the same order as its run alone
+//! ([`Lean::begin`], [`Lean::complete`] and the AVX2 pass,
+//! `super::super::onepass::avx2`): the formulas are the one [`Real`]
+//! formula both use ([`TwoMassLaw::rates`], [`WireSums::wire`], the
+//! contact law), the pass the same fused multiply–adds per mode, and
+//! each sum over the modes is taken as alone, in four partial sums by the
+//! mode's place in its block, added `(0 + 1) + (2 + 3)`. So each run's
+//! numbers are its numbers alone, to the bit (the test
+//! `batched_runs_match_single_runs`).
+//!
+//! [`LaneBatch`] holds the runs' state between steps; [`Lean::gather`]
+//! and [`Lean::scatter`] move it from and back to the runs' own states
+//! (and their carried sums), so a run can go on alone at any step.
+
+use std::arch::x86_64::*;
+
+use super::{along, rk4_update, Lean, LeanStep};
+use crate::catenary::basis::{Block, LANES};
+use crate::contact::{compression_of, contact_force_of};
+use crate::integrator::onepass::{Reduction, WireSums};
+use crate::lanes::{Lanes, Real, WIDTH};
+use crate::pantograph::dynamics::TwoMassLaw;
+use crate::pantograph::Stop;
+use crate::system::System;
+
+/// The most modes at which runs go in lanes. Where the pass over the
+/// modes is most of a step, the lanes gain nothing: measured on an AMD
+/// EPYC (Zen 3; the baseline, time per run, four runs at once against
+/// one alone) 0.21 against 0.34 ms at M = 20, 0.47 against 0.57 ms at
+/// M = 60, 0.73 against 0.77 ms at M = 100 and 3.2 against 2.7 ms at
+/// M = 400.
+pub(crate) const MAX_LANE_MODES: usize = 128;
+
+/// The state of [`WIDTH`] runs between two lean steps, lane by lane.
+pub(crate) struct LaneBatch {
+    /// Modal displacements and velocities, mode by mode (padded to whole blocks).
+    z: Vec<Lanes>,
+    zd: Vec<Lanes>,
+    /// The pantographs' states `y_1, ẏ_1, y_2, ẏ_2, y_s`.
+    pant: [Lanes; 5],
+    /// The sums over the modes at the step's start.
+    sums: WireSums<Lanes>,
+    /// Each run's stop.
+    stops: [Stop; WIDTH],
+    /// The pantographs' coefficients.
+    law: TwoMassLaw<Lanes>,
+}
+
+/// The runs' contacts at a lean step's start (`None` off the catenary):
+/// wire heights (m) and compressions (N), and the static wire height
+/// under the pantographs (m; 0 without a pre-sag).
+pub(crate) struct LaneContacts {
+    pub(crate) contact: Option<(Lanes, Lanes)>,
+    pub(crate) rest: f64,
+    force: Lanes,
+}
+
+impl LaneBatch {
+    /// Run `c`'s pantograph state.
+    #[inline(always)]
+    pub(crate) fn pant_lane(&self, c: usize) -> [f64; 5] {
+        std::array::from_fn(|j| self.pant[j].0[c])
+    }
+
+    /// Whether every value of the state is finite (`run::all_finite`).
+    pub(crate) fn all_finite(&self) -> bool {
+        let finite = |v: &Lanes| v.0.iter().all(|x| x.is_finite());
+        self.z.iter().chain(&self.zd).chain(&self.pant).all(finite)
+    }
+
+    /// Sets the values of the state below [`crate::run::DECAYED`] in
+    /// magnitude to zero (`run::flush_decayed`).
+    pub(crate) fn flush_decayed(&mut self) {
+        for v in self.z.iter_mut().chain(&mut self.zd).chain(&mut self.pant) {
+            for x in v.0.iter_mut() {
+                *x = if x.abs() < crate::run::DECAYED {
+                    0.0
+                } else {
+                    *x
+                };
+            }
+        }
+    }
+}
+
+impl Lean {
+    /// Whether this run's steps may go in lanes with others' and gain by
+    /// it: one plain passive two-mass pantograph, nothing else in the
+    /// state, and at most [`MAX_LANE_MODES`] modes.
+    pub(crate) fn lanes_fit(&self, sys: &System, state_len: usize) -> bool {
+        self.plain
+            && sys.pantographs.len() == 1
+            && sys.uniform_states == 5
+            && sys.pantographs[0].gains().is_none()
+            && state_len == self.off + 5
+            && self.off == 2 * self.nb * LANES
+            && self.nb * LANES <= MAX_LANE_MODES
+    }
+
+    /// Whether `other`'s steps read the same path the same way as this
+    /// run's.
+    pub(crate) fn same_path(&self, other: &Lean) -> bool {
+        std::sync::Arc::ptr_eq(&self.path, &other.path)
+            && (self.stride, self.width, self.nb, self.off)
+                == (other.stride, other.width, other.nb, other.off)
+            && self.rest == other.rest
+    }
+
+    /// The runs' states `ys`, carried sums `sts` and stops as a batch
+    /// (their pantographs' coefficients `law`), at a step's start after
+    /// the first.
+    pub(crate) fn gather(
+        &self,
+        ys: [&[f64]; WIDTH],
+        sts: [&LeanStep; WIDTH],
+        stops: [Stop; WIDTH],
+        law: TwoMassLaw<Lanes>,
+    ) -> LaneBatch {
+        let n = self.nb * LANES;
+        let mode = |i: usize| Lanes::from_fn(|c| ys[c][i]);
+        LaneBatch {
+            z: (0..n).map(mode).collect(),
+            zd: (n..2 * n).map(mode).collect(),
+            pant: std::array::from_fn(|j| mode(self.off + j)),
+            sums: WireSums::gather(std::array::from_fn(|c| sts[c].red.sums(0))),
+            stops,
+            law,
+        }
+    }
+
+    /// The batch back into the runs' states, carried sums and stops.
+    pub(crate) fn scatter(
+        &self,
+        b: &LaneBatch,
+        ys: [&mut [f64]; WIDTH],
+        sts: [&mut LeanStep; WIDTH],
+        stops: [&mut Stop; WIDTH],
+    ) {
+        let n = self.nb * LANES;
+        for (c, ((y, st), stop)) in ys.into_iter().zip(sts).zip(stops).enumerate() {
+            for i in 0..n {
+                y[i] = b.z[i].0[c];
+                y[n + i] = b.zd[i].0[c];
+            }
+            for j in 0..5 {
+                y[self.off + j] = b.pant[j].0[c];
+            }
+            st.red = Reduction::one(b.sums.lane(c));
+            *stop = b.stops[c];
+        }
+    }
+
+    /// [`Lean::begin`] of step `k` (> 0) for the batch: the contacts at
+    /// its start.
+    #[inline(always)]
+    pub(crate) fn begin_lanes(&self, b: &LaneBatch, sys: &System, k: usize) -> LaneContacts {
+        let pts = self.points(k);
+        let rest = self.wire(pts, 0, 0, 0.0);
+        let t = k as f64 * sys.time_step;
+        if !sys.under_catenary(sys.position(0, t)) {
+            let force = Lanes::splat(0.0);
+            return LaneContacts {
+                contact: None,
+                rest,
+                force,
+            };
+        }
+        let s1 = b
+            .sums
+            .wire(0, sys.time_step, &[[Lanes::splat(0.0); 2]; 4], 1);
+        let y_cat = self.wire_lanes(pts, 0, s1);
+        let compression =
+            compression_of(b.law.uplift_force, b.law.shoe_stiffness, b.pant[0], y_cat);
+        let force = contact_force_of(compression);
+        LaneContacts {
+            contact: Some((y_cat, compression)),
+            rest,
+            force,
+        }
+    }
+
+    /// [`Lean::wire`] for the batch at point `i` of `pts`.
+    #[inline(always)]
+    fn wire_lanes(&self, pts: &[Block], i: usize, modal: Lanes) -> Lanes {
+        if self.rest {
+            modal + Lanes::splat(pts[i * self.stride + self.width - 1][0])
+        } else {
+            modal
+        }
+    }
+
+    /// [`Lean::complete`] of step `k` for the batch begun with `begun`
+    /// (`systems`: the runs'): the stages, the pass over the modes and
+    /// the stops.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) unsafe fn complete_lanes(
+        &self,
+        b: &mut LaneBatch,
+        systems: [&System; WIDTH],
+        k: usize,
+        begun: &LaneContacts,
+    ) {
+        let sys = systems[0];
+        let dt = sys.time_step;
+        let under = self.under(sys, k, 1);
+        let pts = self.points(k);
+        let f = self.stages_lanes(b, dt, pts, begun, [under[0][0], under[1][0]]);
+        // SAFETY: as this function's.
+        unsafe { self.pass_lanes(b, sys, k, pts, &f) };
+        if !under[1][0] {
+            return;
+        }
+        // The stops at the step's end (`Lean::pass`).
+        for c in 0..WIDTH {
+            let pant = &systems[c].pantographs[0];
+            if pant.stops.is_none() {
+                continue;
+            }
+            let mut s: [f64; 5] = std::array::from_fn(|j| b.pant[j].0[c]);
+            let y_cat = self.wire(pts, 2, 0, b.sums.lane(c).wire(0, dt, &[[0.0; 2]; 4], 1));
+            let compression =
+                crate::contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat);
+            let force = crate::contact::contact_force(compression);
+            b.stops[c] = pant.update_stops(&mut s, force, b.stops[c]);
+            for j in 0..5 {
+                b.pant[j].0[c] = s[j];
+            }
+        }
+    }
+
+    /// [`Lean::plain_stages`] for the batch: the pantographs' four stages
+    /// and their update; the stage forces (`[s][0]`; pantograph 0 only).
+    #[inline(always)]
+    fn stages_lanes(
+        &self,
+        b: &mut LaneBatch,
+        dt: f64,
+        pts: &[Block],
+        begun: &LaneContacts,
+        under: [bool; 2],
+    ) -> [[Lanes; 2]; 4] {
+        let zero = Lanes::splat(0.0);
+        let engaged = b.stops.map(|s| s != Stop::Free);
+        let y0 = b.pant;
+        let mut f = [[zero; 2]; 4];
+        f[0][0] = begun.force;
+        let k1 = if begun.contact.is_some() {
+            b.law.rates(&y0, f[0][0], zero, engaged)
+        } else {
+            [zero; 5]
+        };
+        let half = Lanes::splat(0.5 * dt);
+        let args = (&b.law, &b.sums, engaged, pts, dt);
+        let k2 = self.lane_stage(args, 1, under[0], &along(&y0, half, &k1), &mut f);
+        let k3 = self.lane_stage(args, 2, under[0], &along(&y0, half, &k2), &mut f);
+        let whole = Lanes::splat(dt);
+        let k4 = self.lane_stage(args, 3, under[1], &along(&y0, whole, &k3), &mut f);
+        b.pant = rk4_update(&y0, [&k1, &k2, &k3, &k4], Lanes::splat(dt / 6.0));
+        f
+    }
+
+    /// Stage `s` (1..=3) at the states `x`: the contact forces (into
+    /// `f[s]`) and the rates (`Lean::plain_stage`).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn lane_stage(
+        &self,
+        (law, sums, engaged, pts, dt): (
+            &TwoMassLaw<Lanes>,
+            &WireSums<Lanes>,
+            [bool; WIDTH],
+            &[Block],
+            f64,
+        ),
+        s: usize,
+        under: bool,
+        x: &[Lanes; 5],
+        f: &mut [[Lanes; 2]; 4],
+    ) -> [Lanes; 5] {
+        let zero = Lanes::splat(0.0);
+        if !under {
+            f[s][0] = zero;
+            return [zero; 5];
+        }
+        let modal = sums.wire(s, dt, f, 1);
+        let y_cat = self.wire_lanes(pts, if s == 3 { 2 } else { 1 }, modal);
+        let compression = compression_of(law.uplift_force, law.shoe_stiffness, x[0], y_cat);
+        let force = contact_force_of(compression);
+        f[s][0] = force;
+        law.rates(x, force, zero, engaged)
+    }
+
+    /// The pass over the modes of step `k` for the batch with the stage
+    /// forces `f` (`avx2::update` lane by lane) and the next step's sums.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn pass_lanes(
+        &self,
+        b: &mut LaneBatch,
+        sys: &System,
+        k: usize,
+        pts: &[Block],
+        f: &[[Lanes; 2]; 4],
+    ) {
+        let nb = self.nb;
+        let view = |i: usize| &pts[i * self.stride..][..nb];
+        let (p1, pm, pe, nm, ne) = (view(0), view(1), view(2), view(3), view(4));
+        let (kk, cc, qq) = (
+            &sys.stiffness[..nb],
+            &sys.damping[..nb],
+            &sys.sag_force[..nb],
+        );
+        let (z, zd) = (&mut b.z[..nb * LANES], &mut b.zd[..nb * LANES]);
+        let h = sys.time_step;
+        // SAFETY (all the intrinsics): as this function's.
+        unsafe {
+            let (h2, hh, h6, hh6) = (
+                _mm256_set1_pd(0.5 * h),
+                _mm256_set1_pd(h),
+                _mm256_set1_pd(h / 6.0),
+                _mm256_set1_pd(h * h / 6.0),
+            );
+            let fv = [v(f[0][0]), v(f[1][0]), v(f[2][0]), v(f[3][0])];
+            for blk in 0..nb {
+                for l in 0..LANES {
+                    let i = blk * LANES + l;
+                    let (kb, cb, qb) = (bc(&kk[blk], l), bc(&cc[blk], l), bc(&qq[blk], l));
+                    let (v1, vm, ve) = (bc(&p1[blk], l), bc(&pm[blk], l), bc(&pe[blk], l));
+                    let (zb, zdb) = (v(z[i]), v(zd[i]));
+                    let a1 = _mm256_fmadd_pd(fv[0], v1, free(qb, kb, cb, zb, zdb));
+                    let z2 = _mm256_fmadd_pd(h2, zdb, zb);
+                    let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
+                    let a2 = _mm256_fmadd_pd(fv[1], vm, free(qb, kb, cb, z2, zd2));
+                    let z3 = _mm256_fmadd_pd(h2, zd2, zb);
+                    let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
+                    let a3 = _mm256_fmadd_pd(fv[2], vm, free(qb, kb, cb, z3, zd3));
+                    let z4 = _mm256_fmadd_pd(hh, zd3, zb);
+                    let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
+                    let a4 = _mm256_fmadd_pd(fv[3], ve, free(qb, kb, cb, z4, zd4));
+                    let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
+                    let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
+                    let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
+                    z[i] = l4(zn);
+                    zd[i] = l4(_mm256_fmadd_pd(h6, w, zdb));
+                }
+            }
+            // The next step's sums, each in four partial sums by the
+            // mode's place in its block, each over the blocks in order (as
+            // alone: `avx2::next_sums`).
+            let mut parts = [[_mm256_setzero_pd(); 8]; LANES];
+            for (l, s) in parts.iter_mut().enumerate() {
+                for blk in 0..nb {
+                    let i = blk * LANES + l;
+                    let (kb, cb, qb) = (bc(&kk[blk], l), bc(&cc[blk], l), bc(&qq[blk], l));
+                    let (v1, vm, ve) = (bc(&pe[blk], l), bc(&nm[blk], l), bc(&ne[blk], l));
+                    let (zn, zdn) = (v(z[i]), v(zd[i]));
+                    let a0 = free(qb, kb, cb, zn, zdn);
+                    let b0 = _mm256_fmadd_pd(kb, zdn, _mm256_mul_pd(cb, a0));
+                    s[0] = _mm256_fmadd_pd(v1, zn, s[0]);
+                    s[1] = _mm256_fmadd_pd(vm, zn, s[1]);
+                    s[2] = _mm256_fmadd_pd(vm, zdn, s[2]);
+                    s[3] = _mm256_fmadd_pd(vm, a0, s[3]);
+                    s[4] = _mm256_fmadd_pd(ve, zn, s[4]);
+                    s[5] = _mm256_fmadd_pd(ve, zdn, s[5]);
+                    s[6] = _mm256_fmadd_pd(ve, a0, s[6]);
+                    s[7] = _mm256_fmadd_pd(ve, b0, s[7]);
+                }
+            }
+            let fold = |j: usize| {
+                let (a, b) = (
+                    _mm256_add_pd(parts[0][j], parts[1][j]),
+                    _mm256_add_pd(parts[2][j], parts[3][j]),
+                );
+                l4(_mm256_add_pd(a, b))
+            };
+            let products = match self.path.cross().get(k + 1) {
+                Some(given) => *given,
+                None => crate::integrator::one_shape_products(cc, pe, nm, ne),
+            };
+            b.sums = WireSums::from_parts(
+                [
+                    fold(0),
+                    fold(1),
+                    fold(2),
+                    fold(3),
+                    fold(4),
+                    fold(5),
+                    fold(6),
+                    fold(7),
+                ],
+                products,
+            );
+        }
+    }
+}
+
+#[inline(always)]
+fn v(a: Lanes) -> __m256d {
+    // SAFETY: the same 32 bytes.
+    unsafe { std::mem::transmute::<[f64; 4], __m256d>(a.0) }
+}
+
+#[inline(always)]
+fn l4(a: __m256d) -> Lanes {
+    // SAFETY: the same 32 bytes.
+    Lanes(unsafe { std::mem::transmute::<__m256d, [f64; 4]>(a) })
+}
+
+/// Lane `l` of block `b` in every lane.
+#[inline(always)]
+unsafe fn bc(b: &Block, l: usize) -> __m256d {
+    // SAFETY: the caller has AVX.
+    unsafe { _mm256_broadcast_sd(&b[l]) }
+}
+
+/// q − k z − c ż (`avx2::free`).
+#[inline(always)]
+unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
+    // SAFETY: the caller has AVX2 and FMA.
+    unsafe { _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q)) }
+}
