@@ -101,11 +101,13 @@ pub trait Objective: Sync {
     fn evaluate(&self, x: &[f64]) -> Evaluation;
 
     /// Evaluates every point of `xs`, in order: what [`Objective::evaluate`]
-    /// gives for each. An objective that takes several points at once
-    /// faster (the simulations' runs in lanes:
-    /// [`crate::simulation::evaluate_systems`]) gives the same this way.
+    /// gives for each (by default in parallel on rayon's pool). An
+    /// objective that takes several points at once faster (the
+    /// simulations' runs in lanes: [`crate::simulation::evaluate_systems`])
+    /// gives the same this way.
     fn evaluate_many(&self, xs: &[Vec<f64>]) -> Vec<Evaluation> {
-        xs.iter().map(|x| self.evaluate(x)).collect()
+        use rayon::prelude::*;
+        xs.par_iter().map(|x| self.evaluate(x)).collect()
     }
 }
 

@@ -296,6 +296,10 @@ fn combine(
     }
 }
 
+/// How many points [`SimulationObjective::evaluate_many`] takes together:
+/// the runs [`pancat_sim::simulate_batch`] takes at once.
+pub const AT_ONCE: usize = 4;
+
 /// Where a tie takes its value from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TieSource {
@@ -450,13 +454,19 @@ impl Objective for SimulationObjective {
         }
     }
 
+    /// Four points at a time, in parallel, each four's runs at a speed
+    /// together ([`evaluate_systems`]).
     fn evaluate_many(&self, xs: &[Vec<f64>]) -> Vec<Evaluation> {
-        match &self.modes {
-            Some(modes) => {
+        let Some(modes) = &self.modes else {
+            return xs.par_iter().map(|x| self.evaluate(x)).collect();
+        };
+        let chunks: Vec<Vec<Evaluation>> = xs
+            .par_chunks(AT_ONCE)
+            .map(|xs| {
                 let specs: Vec<_> = xs.iter().map(|x| self.system_at(x)).collect();
                 evaluate_systems(&self.settings, &specs, modes)
-            }
-            None => xs.iter().map(|x| self.evaluate(x)).collect(),
-        }
+            })
+            .collect();
+        chunks.into_iter().flatten().collect()
     }
 }

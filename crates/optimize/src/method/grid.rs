@@ -72,6 +72,7 @@ pub fn evaluate(
     let shown = Mutex::new(f64::INFINITY);
     // Points a few at a time, which the objective may evaluate at once
     // ([`Objective::evaluate_many`]: a batch of runs on one core).
+    use crate::simulation::AT_ONCE;
     let starts: Vec<usize> = range.clone().step_by(AT_ONCE).collect();
     let chunks: Vec<Vec<Evaluation>> = starts
         .into_par_iter()
@@ -99,10 +100,6 @@ pub fn evaluate(
         .collect();
     chunks.into_iter().flatten().collect()
 }
-
-/// How many grid points go to the objective at once: the width of a
-/// batch of simulation runs ([`pancat_sim::simulate_batch`]).
-const AT_ONCE: usize = 4;
 
 /// Records the evaluations of every grid point, in index order (point `i`
 /// is `evaluations[i]`), and returns the grid's outcome.

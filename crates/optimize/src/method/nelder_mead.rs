@@ -66,6 +66,19 @@ impl BatchCost for BoxedCost<'_, '_> {
     fn commit(&self, (x, e): Self::Pending) -> f64 {
         self.tracker.record(Stage::NelderMead, x, e)
     }
+
+    /// The points the objective can take go to it together
+    /// ([`Objective::evaluate_many`]); each point's evaluation is as alone.
+    fn evaluate_many(&self, us: &[Vec<f64>]) -> Vec<Self::Pending> {
+        let xs: Vec<Vec<f64>> = us.iter().map(|u| self.space.to_bounded(u)).collect();
+        if self.tracker.progress().cancelled()
+            || xs.iter().any(|x| !x.iter().all(|v| v.is_finite()))
+        {
+            return us.iter().map(|u| BatchCost::evaluate(self, u)).collect();
+        }
+        let evaluations = self.objective.evaluate_many(&xs);
+        xs.into_iter().zip(evaluations).collect()
+    }
 }
 
 /// Which implementation runs the simplex.

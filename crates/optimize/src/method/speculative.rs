@@ -56,6 +56,11 @@ pub trait BatchCost: Sync {
     fn evaluate(&self, u: &[f64]) -> Self::Pending;
     /// Records an evaluation the search uses and returns its cost.
     fn commit(&self, pending: Self::Pending) -> f64;
+    /// [`BatchCost::evaluate`] of every point of `us`, in order (by
+    /// default in parallel on rayon's pool).
+    fn evaluate_many(&self, us: &[Vec<f64>]) -> Vec<Self::Pending> {
+        us.par_iter().map(|u| self.evaluate(u)).collect()
+    }
 }
 
 /// What the simplex did, step by step.
@@ -169,7 +174,7 @@ impl SpeculativeNelderMead {
         Ok(if points.len() == 1 {
             vec![o.evaluate(&points[0])]
         } else {
-            points.par_iter().map(|u| o.evaluate(u)).collect()
+            o.evaluate_many(points)
         })
     }
 }

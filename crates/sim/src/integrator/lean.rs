@@ -25,6 +25,12 @@
 //! [`crate::Pantograph::is_plain_two_mass`] refuse a pantograph that has
 //! it — and [`super::onepass`]); one that changes what a step does at a
 //! point (like slack droppers) must make [`Rk4::lean`] refuse the system.
+//! The four-run step in lanes (`lean/lanes.rs`) takes its formulas from
+//! the same [`crate::lanes::Real`] functions (the two-mass right-hand side,
+//! the wire heights, the contact law) and its pass from the AVX2 pass's
+//! operations: a change to the pass must be made there too, or
+//! `Lean::lanes_fit` must refuse what it does not take (the test
+//! `batched_runs_match_single_runs` compares every run's report).
 
 use std::sync::Arc;
 

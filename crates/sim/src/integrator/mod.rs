@@ -40,6 +40,13 @@
 //! step after the next's shapes (`integrator/onepass/avx2.rs`,
 //! `prefetch`).
 //!
+//! Four such runs of a search (one plain passive two-mass pantograph each,
+//! on one path) can step together, one per lane of the AVX2 instructions
+//! (`integrator/lean/lanes.rs`, driven by [`crate::run::simulate_batch`]):
+//! the pantographs' stages and the contact once for the four, the pass
+//! mode by mode with each run in its lane, each lane the same operations
+//! in the same order as its run alone.
+//!
 //! The mode shapes at the stages' positions are not interpolated: they are
 //! the sine series evaluated exactly at the points of the run's path,
 //! before the run or a chunk at a time as it proceeds ([`crate::path`]). A
