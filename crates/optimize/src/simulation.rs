@@ -455,13 +455,17 @@ impl Objective for SimulationObjective {
     }
 
     /// Four points at a time, in parallel, each four's runs at a speed
-    /// together ([`evaluate_systems`]).
+    /// together ([`evaluate_systems`]); the points left over (fewer than
+    /// four, which could not go together) each alone, in parallel too.
     fn evaluate_many(&self, xs: &[Vec<f64>]) -> Vec<Evaluation> {
         let Some(modes) = &self.modes else {
             return xs.par_iter().map(|x| self.evaluate(x)).collect();
         };
-        let chunks: Vec<Vec<Evaluation>> = xs
-            .par_chunks(AT_ONCE)
+        let whole = xs.len() - xs.len() % AT_ONCE;
+        let mut tasks: Vec<&[Vec<f64>]> = xs[..whole].chunks(AT_ONCE).collect();
+        tasks.extend(xs[whole..].chunks(1));
+        let chunks: Vec<Vec<Evaluation>> = tasks
+            .into_par_iter()
             .map(|xs| {
                 let specs: Vec<_> = xs.iter().map(|x| self.system_at(x)).collect();
                 evaluate_systems(&self.settings, &specs, modes)

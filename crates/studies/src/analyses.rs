@@ -108,13 +108,54 @@ pub fn build(spec: &SystemSpec, modes: &ModesCache) -> Result<System, StudyError
 
 /// Runs a system; a non-finite state is an error.
 pub fn run(sys: &System, opts: &RunOptions) -> Result<RunReport, StudyError> {
-    let r = pancat_sim::simulate(sys, opts).map_err(StudyError::point)?;
+    checked(pancat_sim::simulate(sys, opts))
+}
+
+/// A run's report, where the run completed (a non-finite state is an error).
+fn checked(r: Result<RunReport, pancat_sim::SimError>) -> Result<RunReport, StudyError> {
+    let r = r.map_err(StudyError::point)?;
     if let RunStatus::NonFinite { time, quantity } = &r.status {
         return Err(StudyError::Point(format!(
             "the run diverged: {quantity} became non-finite at t = {time} s"
         )));
     }
     Ok(r)
+}
+
+/// [`evaluate`] of each point `(system, analysis)` of `points`, in order:
+/// the same outputs, with the runs of the time analyses (without
+/// statistics) taken together ([`pancat_sim::simulate_batch`]: four at once
+/// on one core where they can be, a sweep's pantographs under one catenary
+/// at one speed).
+pub fn evaluate_many(
+    points: &[(&Value, &Value)],
+    modes: &ModesCache,
+) -> Vec<Result<Outputs, StudyError>> {
+    let mut out: Vec<Option<Result<Outputs, StudyError>>> = points.iter().map(|_| None).collect();
+    let mut built: Vec<(usize, System)> = Vec::with_capacity(points.len());
+    for (i, &(system, analysis)) in points.iter().enumerate() {
+        let time = matches!(AnalysisSpec::from_value(analysis), Ok(AnalysisSpec::Time));
+        let spec = system_spec(system);
+        match spec {
+            Ok(spec) if time && spec.statistics.is_none() => match build(&spec, modes) {
+                Ok(sys) => built.push((i, sys)),
+                Err(e) => out[i] = Some(Err(e)),
+            },
+            _ => out[i] = Some(evaluate(system, analysis, modes)),
+        }
+    }
+    let systems: Vec<&System> = built.iter().map(|(_, s)| s).collect();
+    let reports = pancat_sim::simulate_batch(&systems, &RunOptions::default());
+    for ((i, sys), report) in built.iter().zip(reports) {
+        out[*i] = Some(checked(report).map(|report| {
+            let mut outputs = Outputs::new();
+            time_outputs(sys, &report, &mut outputs);
+            outputs
+        }));
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(StudyError::Point("not evaluated".into()))))
+        .collect()
 }
 
 /// Evaluates one point.

@@ -17,7 +17,7 @@ use std::sync::Arc;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::analyses::{evaluate, ModesCache};
+use crate::analyses::{evaluate, evaluate_many, ModesCache};
 use crate::cache::{point_key, PointCache, PointResult, CACHE_FILE};
 pub use crate::catalog::{load_study, study_files, study_name};
 use crate::error::StudyError;
@@ -226,17 +226,22 @@ impl Runner {
         let bar = progress_bar(missing.len(), name, self.options.progress);
         let append_errors = AtomicUsize::new(0);
         let cancelled = || self.cancel.load(Ordering::Relaxed);
+        // A few points at a time: their runs may go together (`evaluate_many`).
         let fresh: Vec<(usize, PointResult)> = self.install(|| {
             missing
-                .par_iter()
+                .par_chunks(AT_ONCE)
                 .filter(|_| !cancelled())
-                .map(|&i| {
-                    let r = eval(i);
-                    if cache.append(&keys[i], &r).is_err() {
-                        append_errors.fetch_add(1, Ordering::Relaxed);
+                .flat_map_iter(|chunk| {
+                    let results = self.evaluate_chunk(resolved, chunk);
+                    let done: Vec<(usize, PointResult)> =
+                        chunk.iter().copied().zip(results).collect();
+                    for (i, r) in &done {
+                        if cache.append(&keys[*i], r).is_err() {
+                            append_errors.fetch_add(1, Ordering::Relaxed);
+                        }
+                        bar.inc(1);
                     }
-                    bar.inc(1);
-                    (i, r)
+                    done
                 })
                 .collect()
         });
@@ -351,13 +356,13 @@ impl Runner {
         let bar = progress_bar(missing.len(), "shard", self.options.progress);
         let failed = AtomicUsize::new(0);
         self.install(|| {
-            missing.par_iter().for_each(|&i| {
-                let p = &resolved.points[i];
-                let r = evaluate(&p.system, &p.analysis, &self.modes).map_err(|e| e.to_string());
-                if cache.append(&key(i), &r).is_err() {
-                    failed.fetch_add(1, Ordering::Relaxed);
+            missing.par_chunks(AT_ONCE).for_each(|chunk| {
+                for (&i, r) in chunk.iter().zip(self.evaluate_chunk(resolved, chunk)) {
+                    if cache.append(&key(i), &r).is_err() {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    bar.inc(1);
                 }
-                bar.inc(1);
             })
         });
         bar.finish_and_clear();
@@ -369,6 +374,19 @@ impl Runner {
             )));
         }
         Ok((missing.len(), indices.len() - missing.len()))
+    }
+
+    /// The points `chunk` of a resolved study, evaluated together
+    /// ([`evaluate_many`]).
+    fn evaluate_chunk(&self, resolved: &Resolved, chunk: &[usize]) -> Vec<PointResult> {
+        let points: Vec<(&serde_json::Value, &serde_json::Value)> = chunk
+            .iter()
+            .map(|&i| (&resolved.points[i].system, &resolved.points[i].analysis))
+            .collect();
+        evaluate_many(&points, &self.modes)
+            .into_iter()
+            .map(|r| r.map_err(|e| e.to_string()))
+            .collect()
     }
 
     /// Runs every study of `studies_dir` and writes `results_root/README.md`.
@@ -387,6 +405,10 @@ impl Runner {
         Ok(runs)
     }
 }
+
+/// How many points the runner evaluates together ([`evaluate_many`]):
+/// the runs [`pancat_sim::simulate_batch`] takes at once.
+const AT_ONCE: usize = 4;
 
 /// The most memory a study's catenary modes may take, bytes (the machines
 /// this project runs on have 24 GiB).

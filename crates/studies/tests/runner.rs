@@ -256,3 +256,38 @@ fn a_study_too_big_for_memory_is_refused_before_any_work() {
     let ok = resolve(&grid_study(&[130.0], &[30.0]), &studies_dir()).unwrap();
     assert!(pancat_studies::runner::estimate_memory(&ok) < 1e7);
 }
+
+/// Points evaluated together (`evaluate_many`: their runs in lanes where
+/// they can be) give each point's outputs as alone, to the bit: a sweep of
+/// the head and frame dampers, one point with a damper the model rejects
+/// and one at another speed among them, and a frequency analysis.
+#[test]
+fn points_evaluated_together_are_evaluated_as_alone() {
+    use pancat_studies::analyses::{evaluate, evaluate_many, ModesCache};
+    let study = grid_study(&[50.0, 130.0, 250.0, -1.0], &[0.0, 30.0, 60.0]);
+    let resolved = resolve(&study, &studies_dir()).unwrap();
+    let mut points: Vec<(serde_json::Value, serde_json::Value)> = resolved
+        .points
+        .iter()
+        .map(|p| (p.system.clone(), p.analysis.clone()))
+        .collect();
+    points[5].0["speed_kmh"] = serde_json::json!(150.0);
+    points.push((
+        points[0].0.clone(),
+        serde_json::json!({ "kind": "frequency", "frequencies": [1.0, 2.0] }),
+    ));
+    let refs: Vec<(&serde_json::Value, &serde_json::Value)> =
+        points.iter().map(|(s, a)| (s, a)).collect();
+    let modes = ModesCache::default();
+    let lanes = pancat_sim::run::groups_in_lanes();
+    let together = evaluate_many(&refs, &modes);
+    assert!(
+        pancat_sim::run::groups_in_lanes() > lanes,
+        "no runs went in lanes"
+    );
+    for (i, ((system, analysis), t)) in refs.iter().zip(&together).enumerate() {
+        let alone = evaluate(system, analysis, &modes);
+        assert_eq!(format!("{alone:?}"), format!("{t:?}"), "point {i}");
+    }
+    assert!(together.iter().any(|r| r.is_err()), "no point failed");
+}
