@@ -31,14 +31,17 @@ fn points(s: &Study) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// Every study file of `studies/optimize/`.
+const STUDIES: [&str; 4] = [
+    "passive-170.json",
+    "robust-135-170-225.json",
+    "active-170.json",
+    "statistical-min-ideal.json",
+];
+
 #[test]
 fn the_split_base_gives_the_plain_system_for_every_study() {
-    for name in [
-        "passive-170.json",
-        "robust-135-170-225.json",
-        "active-170.json",
-        "statistical-min-ideal.json",
-    ] {
+    for name in STUDIES {
         let s = study(name);
         assert!(s.objective.split.is_some(), "{name}: not split");
         let mut errors = 0;
@@ -116,12 +119,7 @@ fn the_split_study_reports_what_the_plain_one_does() {
 /// pantograph (which goes alone).
 #[test]
 fn points_evaluated_at_once_are_evaluated_as_alone() {
-    for name in [
-        "passive-170.json",
-        "robust-135-170-225.json",
-        "active-170.json",
-        "statistical-min-ideal.json",
-    ] {
+    for name in STUDIES {
         let s = study(name);
         let xs = points(&s);
         let together = s.objective.evaluate_many(&xs);

@@ -105,16 +105,30 @@ mod ops {
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
+    impl Lanes {
+        /// The lanes as an AVX vector.
+        #[inline(always)]
+        pub(crate) fn m256(self) -> __m256d {
+            // SAFETY: the same 32 bytes.
+            unsafe { std::mem::transmute::<[f64; 4], __m256d>(self.0) }
+        }
+
+        /// An AVX vector as lanes.
+        #[inline(always)]
+        pub(crate) fn from_m256(a: __m256d) -> Lanes {
+            // SAFETY: the same 32 bytes.
+            Lanes(unsafe { std::mem::transmute::<__m256d, [f64; 4]>(a) })
+        }
+    }
+
     #[inline(always)]
     fn v(a: Lanes) -> __m256d {
-        // SAFETY: the same 32 bytes (see the module's note).
-        unsafe { std::mem::transmute::<[f64; 4], __m256d>(a.0) }
+        a.m256()
     }
 
     #[inline(always)]
     fn l(a: __m256d) -> Lanes {
-        // SAFETY: as above.
-        Lanes(unsafe { std::mem::transmute::<__m256d, [f64; 4]>(a) })
+        Lanes::from_m256(a)
     }
 
     macro_rules! lane_op {

@@ -253,39 +253,6 @@ impl Lean {
         ns: usize,
     ) {
         let under = self.under(sys, k, n_p);
-        self.stages(st, sys, k, y, stops, n_p, ns, under);
-        self.pass::<F>(st, sys, k, y, stops, n_p, ns, under);
-    }
-
-    /// Whether each pantograph is under the catenary at step `k`'s middle
-    /// (`[0][p]`) and end (`[1][p]`).
-    #[inline(always)]
-    pub(crate) fn under(&self, sys: &System, k: usize, n_p: usize) -> [[bool; MAX_P]; 2] {
-        let mut under = [[false; MAX_P]; 2];
-        for p in 0..n_p {
-            for (i, u) in under.iter_mut().enumerate() {
-                u[p] =
-                    sys.under_catenary(sys.position(p, point_time(2 * k + 1 + i, sys.time_step)));
-            }
-        }
-        under
-    }
-
-    /// The pantographs' four stages of step `k` and their update (the
-    /// first part of [`Lean::complete`]).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn stages(
-        &self,
-        st: &mut LeanStep,
-        sys: &System,
-        k: usize,
-        y: &mut [f64],
-        stops: &[Stop],
-        n_p: usize,
-        ns: usize,
-        under: [[bool; MAX_P]; 2],
-    ) {
         let dt = sys.time_step;
         let pts = self.points(k);
         let pant_states = &mut y[self.off..];
@@ -293,42 +260,16 @@ impl Lean {
             self.plain_stages(st, sys, pant_states, stops, pts, n_p, under);
         } else {
             // Written out stage by stage, so that each is compiled for its pass.
-            let args = (sys, &mut *pant_states, stops, pts, n_p, ns);
+            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
             self.stage(st, args, Pass::First, under[0]);
-            let args = (sys, &mut *pant_states, stops, pts, n_p, ns);
+            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
             self.stage(st, args, Pass::Second, under[0]);
-            let args = (sys, &mut *pant_states, stops, pts, n_p, ns);
+            let args = (sys, &mut *pant_states, &*stops, pts, n_p, ns);
             self.stage(st, args, Pass::Third, under[1]);
             let pants = &mut st.pant[..n_p];
             pantograph_rk(Pass::Last, dt / 6.0, sys, pant_states, pants, n_p, ns);
         }
-    }
-
-    /// Step `k`'s window of the path: its start, middle and end and the
-    /// next step's middle and end.
-    #[inline(always)]
-    fn points(&self, k: usize) -> &[Block] {
-        let s = self.stride;
-        &self.path.data()[2 * k * s..(2 * k + 5) * s]
-    }
-
-    /// The pass over the modes of step `k` after its stages, and the stops
-    /// at its end (the second part of [`Lean::complete`]).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn pass<F: MulAdd>(
-        &self,
-        st: &mut LeanStep,
-        sys: &System,
-        k: usize,
-        y: &mut [f64],
-        stops: &mut [Stop],
-        n_p: usize,
-        ns: usize,
-        under: [[bool; MAX_P]; 2],
-    ) {
-        let (nb, dt) = (self.nb, sys.time_step);
-        let pts = self.points(k);
+        let nb = self.nb;
         let (modal, _) = y.split_at_mut(self.off);
         let (z, zd) = modal.split_at_mut(nb * LANES);
         let (z, zd) = (z.as_chunks_mut::<LANES>().0, zd.as_chunks_mut::<LANES>().0);
@@ -365,6 +306,28 @@ impl Lean {
             let e = off + pant.n_states();
             stops[p] = pant.update_stops(&mut y[off..e], force, stops[p]);
         }
+    }
+
+    /// Whether each pantograph is under the catenary at step `k`'s middle
+    /// (`[0][p]`) and end (`[1][p]`).
+    #[inline(always)]
+    fn under(&self, sys: &System, k: usize, n_p: usize) -> [[bool; MAX_P]; 2] {
+        let mut under = [[false; MAX_P]; 2];
+        for p in 0..n_p {
+            for (i, u) in under.iter_mut().enumerate() {
+                u[p] =
+                    sys.under_catenary(sys.position(p, point_time(2 * k + 1 + i, sys.time_step)));
+            }
+        }
+        under
+    }
+
+    /// Step `k`'s window of the path: its start, middle and end and the
+    /// next step's middle and end.
+    #[inline(always)]
+    fn points(&self, k: usize) -> &[Block] {
+        let s = self.stride;
+        &self.path.data()[2 * k * s..(2 * k + 5) * s]
     }
 
     /// Plain two-mass pantographs' four stages and their update of

@@ -27,6 +27,7 @@ use std::arch::x86_64::*;
 use super::{along, rk4_update, Lean, LeanStep};
 use crate::catenary::basis::{Block, LANES};
 use crate::contact::{compression_of, contact_force_of};
+use crate::integrator::onepass::avx2::{free, rk4_values, Steps, Sums};
 use crate::integrator::onepass::{Reduction, WireSums};
 use crate::lanes::{Lanes, Real, WIDTH};
 use crate::pantograph::dynamics::TwoMassLaw;
@@ -326,67 +327,46 @@ impl Lean {
             &sys.sag_force[..nb],
         );
         let (z, zd) = (&mut b.z[..nb * LANES], &mut b.zd[..nb * LANES]);
-        let h = sys.time_step;
         // SAFETY (all the intrinsics): as this function's.
         unsafe {
-            let (h2, hh, h6, hh6) = (
-                _mm256_set1_pd(0.5 * h),
-                _mm256_set1_pd(h),
-                _mm256_set1_pd(h / 6.0),
-                _mm256_set1_pd(h * h / 6.0),
-            );
-            let fv = [v(f[0][0]), v(f[1][0]), v(f[2][0]), v(f[3][0])];
+            let steps = Steps::new(sys.time_step);
+            let fv = [
+                [f[0][0].m256()],
+                [f[1][0].m256()],
+                [f[2][0].m256()],
+                [f[3][0].m256()],
+            ];
             for blk in 0..nb {
                 for l in 0..LANES {
                     let i = blk * LANES + l;
                     let (kb, cb, qb) = (bc(&kk[blk], l), bc(&cc[blk], l), bc(&qq[blk], l));
-                    let (v1, vm, ve) = (bc(&p1[blk], l), bc(&pm[blk], l), bc(&pe[blk], l));
-                    let (zb, zdb) = (v(z[i]), v(zd[i]));
-                    let a1 = _mm256_fmadd_pd(fv[0], v1, free(qb, kb, cb, zb, zdb));
-                    let z2 = _mm256_fmadd_pd(h2, zdb, zb);
-                    let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
-                    let a2 = _mm256_fmadd_pd(fv[1], vm, free(qb, kb, cb, z2, zd2));
-                    let z3 = _mm256_fmadd_pd(h2, zd2, zb);
-                    let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
-                    let a3 = _mm256_fmadd_pd(fv[2], vm, free(qb, kb, cb, z3, zd3));
-                    let z4 = _mm256_fmadd_pd(hh, zd3, zb);
-                    let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
-                    let a4 = _mm256_fmadd_pd(fv[3], ve, free(qb, kb, cb, z4, zd4));
-                    let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
-                    let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
-                    let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
-                    z[i] = l4(zn);
-                    zd[i] = l4(_mm256_fmadd_pd(h6, w, zdb));
+                    let shapes = [[bc(&p1[blk], l)], [bc(&pm[blk], l)], [bc(&pe[blk], l)]];
+                    let state = [z[i].m256(), zd[i].m256(), kb, cb, qb];
+                    let (zn, zdn) = rk4_values::<1>(&steps, &fv, shapes, state);
+                    z[i] = Lanes::from_m256(zn);
+                    zd[i] = Lanes::from_m256(zdn);
                 }
             }
             // The next step's sums, each in four partial sums by the
             // mode's place in its block, each over the blocks in order (as
             // alone: `avx2::next_sums`).
-            let mut parts = [[_mm256_setzero_pd(); 8]; LANES];
+            let mut parts = [Sums::new(), Sums::new(), Sums::new(), Sums::new()];
             for (l, s) in parts.iter_mut().enumerate() {
                 for blk in 0..nb {
                     let i = blk * LANES + l;
                     let (kb, cb, qb) = (bc(&kk[blk], l), bc(&cc[blk], l), bc(&qq[blk], l));
-                    let (v1, vm, ve) = (bc(&pe[blk], l), bc(&nm[blk], l), bc(&ne[blk], l));
-                    let (zn, zdn) = (v(z[i]), v(zd[i]));
+                    let (zn, zdn) = (z[i].m256(), zd[i].m256());
                     let a0 = free(qb, kb, cb, zn, zdn);
-                    let b0 = _mm256_fmadd_pd(kb, zdn, _mm256_mul_pd(cb, a0));
-                    s[0] = _mm256_fmadd_pd(v1, zn, s[0]);
-                    s[1] = _mm256_fmadd_pd(vm, zn, s[1]);
-                    s[2] = _mm256_fmadd_pd(vm, zdn, s[2]);
-                    s[3] = _mm256_fmadd_pd(vm, a0, s[3]);
-                    s[4] = _mm256_fmadd_pd(ve, zn, s[4]);
-                    s[5] = _mm256_fmadd_pd(ve, zdn, s[5]);
-                    s[6] = _mm256_fmadd_pd(ve, a0, s[6]);
-                    s[7] = _mm256_fmadd_pd(ve, b0, s[7]);
+                    let (v1, vm, ve) = (bc(&pe[blk], l), bc(&nm[blk], l), bc(&ne[blk], l));
+                    s.add::<false>(zn, zdn, a0, kb, cb, v1, vm, ve);
                 }
             }
             let fold = |j: usize| {
                 let (a, b) = (
-                    _mm256_add_pd(parts[0][j], parts[1][j]),
-                    _mm256_add_pd(parts[2][j], parts[3][j]),
+                    _mm256_add_pd(parts[0].0[j], parts[1].0[j]),
+                    _mm256_add_pd(parts[2].0[j], parts[3].0[j]),
                 );
-                l4(_mm256_add_pd(a, b))
+                Lanes::from_m256(_mm256_add_pd(a, b))
             };
             let products = match self.path.cross().get(k + 1) {
                 Some(given) => *given,
@@ -409,28 +389,9 @@ impl Lean {
     }
 }
 
-#[inline(always)]
-fn v(a: Lanes) -> __m256d {
-    // SAFETY: the same 32 bytes.
-    unsafe { std::mem::transmute::<[f64; 4], __m256d>(a.0) }
-}
-
-#[inline(always)]
-fn l4(a: __m256d) -> Lanes {
-    // SAFETY: the same 32 bytes.
-    Lanes(unsafe { std::mem::transmute::<__m256d, [f64; 4]>(a) })
-}
-
 /// Lane `l` of block `b` in every lane.
 #[inline(always)]
 unsafe fn bc(b: &Block, l: usize) -> __m256d {
     // SAFETY: the caller has AVX.
     unsafe { _mm256_broadcast_sd(&b[l]) }
-}
-
-/// q − k z − c ż (`avx2::free`).
-#[inline(always)]
-unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
-    // SAFETY: the caller has AVX2 and FMA.
-    unsafe { _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q)) }
 }

@@ -46,12 +46,13 @@ unsafe fn hsum2(x: __m256d, y: __m256d) -> (f64, f64) {
     (_mm_cvtsd_f64(s), _mm_cvtsd_f64(_mm_unpackhi_pd(s, s)))
 }
 
-/// The eleven sums of [`Reduction`] for one pantograph.
-struct Sums([__m256d; 11]);
+/// The eleven sums of [`Reduction`] for one pantograph (lane-wise; the
+/// four-run step in lanes sums each run's with them too).
+pub(crate) struct Sums(pub(crate) [__m256d; 11]);
 
 impl Sums {
     #[inline(always)]
-    unsafe fn new() -> Self {
+    pub(crate) unsafe fn new() -> Self {
         Sums([_mm256_setzero_pd(); 11])
     }
 
@@ -60,7 +61,7 @@ impl Sums {
     /// path's: `crate::path::PathShapes::cross`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    unsafe fn add<const SHAPES: bool>(
+    pub(crate) unsafe fn add<const SHAPES: bool>(
         &mut self,
         z: __m256d,
         zd: __m256d,
@@ -121,13 +122,13 @@ impl Sums {
 }
 
 /// The step's multiples of h in registers: h/2, h, h/6, h²/6.
-pub(super) struct Steps([__m256d; 4]);
+pub(crate) struct Steps([__m256d; 4]);
 
 impl Steps {
     /// # Safety
     /// The processor must have AVX.
     #[inline(always)]
-    pub(super) unsafe fn new(h: f64) -> Self {
+    pub(crate) unsafe fn new(h: f64) -> Self {
         Steps([
             _mm256_set1_pd(0.5 * h),
             _mm256_set1_pd(h),
@@ -165,14 +166,28 @@ pub(super) unsafe fn forces<const NP: usize>(f: &[[f64; 2]; 4]) -> [[__m256d; NP
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(super) unsafe fn rk4_block<const NP: usize>(
-    Steps([h2, hh, h6, hh6]): &Steps,
+    steps: &Steps,
     fv: &[[__m256d; NP]; 4],
     shapes: [[__m256d; NP]; 3],
     [z, zd, k, c, q]: [&Block; 5],
 ) -> (__m256d, __m256d) {
+    rk4_values(steps, fv, shapes, [ld(z), ld(zd), ld(k), ld(c), ld(q)])
+}
+
+/// [`rk4_block`] on values in registers: four modes of one run, or (the
+/// four-run step in lanes) one mode of four runs.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn rk4_values<const NP: usize>(
+    Steps([h2, hh, h6, hh6]): &Steps,
+    fv: &[[__m256d; NP]; 4],
+    shapes: [[__m256d; NP]; 3],
+    [zb, zdb, kb, cb, qb]: [__m256d; 5],
+) -> (__m256d, __m256d) {
     let (h2, hh, h6, hh6) = (*h2, *hh, *h6, *hh6);
     let [v1, vm, ve] = shapes;
-    let (zb, zdb, kb, cb, qb) = (ld(z), ld(zd), ld(k), ld(c), ld(q));
     let a1 = forced(&fv[0], &v1, free(qb, kb, cb, zb, zdb));
     let z2 = _mm256_fmadd_pd(h2, zdb, zb);
     let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
@@ -204,7 +219,7 @@ unsafe fn forced<const NP: usize>(f: &[__m256d; NP], v: &[__m256d; NP], mut a: _
 
 /// q − k z − c ż.
 #[inline(always)]
-pub(super) unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
+pub(crate) unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
     _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q))
 }
 
