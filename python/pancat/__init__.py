@@ -7,7 +7,8 @@ module ``pancat._native``); this module only turns paths, JSON strings and
 dicts into the libraries' JSON text and arrays into NumPy arrays.
 
 * ``simulate(system, speed_kmh=None, history=True)`` — time simulation
-  (``pancat simulate``).
+  (``pancat simulate``); ``sweep(system, variants)`` — one run per dict of
+  overrides, the runs four at a time where they can be.
 * ``modes(catenary_or_system)`` — natural modes (``pancat modes``).
 * ``freq(system, frequencies_hz, catenary_spring=None)`` — frequency
   response (``pancat freq``); ``linear(system)`` — A, B, C, D.
@@ -57,6 +58,7 @@ __all__ = [
     "optimize",
     "run_study",
     "simulate",
+    "sweep",
 ]
 
 __version__ = _native.__version__
@@ -176,6 +178,38 @@ def simulate(
             history_every if history else None,
         )
     return Simulation(json.loads(summary), hist)
+
+
+def sweep(
+    system: Description,
+    variants: List[Dict[str, Any]],
+    speed_kmh: Optional[float] = None,
+    statistics: bool = False,
+) -> List[Dict[str, Any]]:
+    """Runs ``system`` once per entry of ``variants``, each a dict of
+    overrides (path -> value, as ``simulate``'s ``overrides``), with the
+    metrics only (and the filtered statistics if ``statistics``).
+
+    Returns one report dict per variant, in order, as
+    ``simulate(...).summary`` gives it; a variant the model rejects gives
+    ``{"error": message}`` and the others go on. The runs share each
+    catenary's modes and go in parallel, four at a time on one core where
+    they can (one plain passive two-mass pantograph each, one catenary and
+    one speed, no statistics, at most 128 modes): the same numbers as one
+    by one, to the bit, in about 0.6 of the time at M = 20.
+    """
+    src = _source(system, "system")
+    texts = []
+    for i, v in enumerate(variants):
+        if not isinstance(v, dict):
+            raise TypeError(f"variants[{i}]: expected a dict of path -> value, got {type(v).__name__}")
+        pairs = [f"{path}={json.dumps(value)}" for path, value in v.items()]
+        if speed_kmh is not None:
+            pairs.append(f"speed_kmh={json.dumps(float(speed_kmh))}")
+        with _Where(src.path):
+            texts.append(_native.with_overrides(src.text, pairs) if pairs else src.text)
+    results = _native.simulate_many(texts, bool(statistics))
+    return [json.loads(s) if s is not None else {"error": e} for s, e in results]
 
 
 def history_columns() -> List[str]:

@@ -16,6 +16,7 @@ use crate::{to_json, value_error};
 /// Registers this file's functions and classes.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(history_columns, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(freq, m)?)?;
@@ -101,6 +102,50 @@ fn simulate<'py>(
         }
     };
     Ok((summary, history))
+}
+
+/// Runs every system of `systems_json` (JSON texts), four at a time in
+/// lanes where they can be ([`pancat_studies::analyses::simulate_many`]):
+/// for each, its report as JSON text or why it cannot run, in order.
+#[pyfunction]
+#[pyo3(signature = (systems_json, statistics=false))]
+fn simulate_many(
+    py: Python<'_>,
+    systems_json: Vec<String>,
+    statistics: bool,
+) -> PyResult<Vec<(Option<String>, Option<String>)>> {
+    let opts = RunOptions {
+        statistics,
+        ..RunOptions::default()
+    };
+    let results: Vec<Result<pancat_sim::RunReport, String>> = py.detach(|| {
+        let specs: Vec<Result<SystemSpec, String>> = systems_json
+            .iter()
+            .map(|t| SystemSpec::from_json(t).map_err(|e| e.to_string()))
+            .collect();
+        let valid: Vec<SystemSpec> = specs
+            .iter()
+            .filter_map(|s| s.as_ref().ok().cloned())
+            .collect();
+        let modes = pancat_studies::analyses::ModesCache::default();
+        let mut runs = pancat_studies::analyses::simulate_many(&valid, &opts, &modes).into_iter();
+        specs
+            .into_iter()
+            .map(|s| {
+                s.and_then(|_| match runs.next() {
+                    Some(r) => r.map_err(|e| e.to_string()),
+                    None => Err("not run".to_string()),
+                })
+            })
+            .collect()
+    });
+    results
+        .into_iter()
+        .map(|r| match r {
+            Ok(report) => Ok((Some(to_json(&report)?), None)),
+            Err(e) => Ok((None, Some(e))),
+        })
+        .collect()
 }
 
 /// The names of a history's columns, in order (the CSV's header).

@@ -136,3 +136,25 @@ def test_gil_is_released_while_simulating(root):
     # interval (5 ms) of the run's time; released, it keeps a good share.
     assert elapsed > 0.05, "the run was too short to tell"
     assert count > 0.1 * rate * elapsed
+
+
+def test_sweep_gives_each_variants_metrics_as_simulate():
+    variants = [{"pantographs[0].head_damping": d} for d in (50.0, 90.0, 130.0, 170.0, 210.0)]
+    out = pancat.sweep(BASELINE, variants, speed_kmh=185)
+    assert len(out) == len(variants)
+    for v, s in zip(variants, out):
+        alone = pancat.simulate(BASELINE, speed_kmh=185, history=False, overrides=v).summary
+        assert s["status"] == alone["status"] == "completed"
+        for key in ("delta_f", "max_force", "min_force", "std_force", "separations"):
+            assert s["pantographs"][0][key] == alone["pantographs"][0][key], key
+
+
+def test_sweep_records_a_rejected_variant_and_goes_on():
+    out = pancat.sweep(BASELINE, [{"pantographs[0].head_mass": -1.0}, {}])
+    assert "head_mass" in out[0]["error"]
+    assert out[1]["status"] == "completed"
+
+
+def test_sweep_rejects_a_variant_that_is_not_a_dict():
+    with pytest.raises(TypeError, match=r"variants\[0\]"):
+        pancat.sweep(BASELINE, [[("pantographs[0].head_mass", 1.0)]])

@@ -158,6 +158,43 @@ pub fn evaluate_many(
         .collect()
 }
 
+/// Runs every system of `specs` with the options `opts`, in parallel four
+/// at a time, each four's runs together ([`pancat_sim::simulate_batch`]:
+/// in lanes where they can be, a sweep's pantographs under one catenary at
+/// one speed), each catenary's modes computed once (`modes`): each run's
+/// report as [`pancat_sim::simulate`] gives it, or why the system cannot
+/// run, in order. A system that fails does not stop the others.
+pub fn simulate_many(
+    specs: &[SystemSpec],
+    opts: &RunOptions,
+    modes: &ModesCache,
+) -> Vec<Result<RunReport, StudyError>> {
+    use rayon::prelude::*;
+    let chunks: Vec<Vec<Result<RunReport, StudyError>>> = specs
+        .par_chunks(4)
+        .map(|chunk| {
+            let built: Vec<Result<System, StudyError>> =
+                chunk.iter().map(|spec| build(spec, modes)).collect();
+            let systems: Vec<&System> = built.iter().filter_map(|b| b.as_ref().ok()).collect();
+            let mut reports = pancat_sim::simulate_batch(&systems, opts).into_iter();
+            built
+                .into_iter()
+                .map(|b| {
+                    b.and_then(|_| {
+                        reports
+                            .next()
+                            .unwrap_or_else(|| {
+                                Err(pancat_sim::SimError::Resource("no report".into()))
+                            })
+                            .map_err(StudyError::point)
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    chunks.into_iter().flatten().collect()
+}
+
 /// Evaluates one point.
 pub fn evaluate(
     system: &Value,

@@ -291,3 +291,38 @@ fn points_evaluated_together_are_evaluated_as_alone() {
     }
     assert!(together.iter().any(|r| r.is_err()), "no point failed");
 }
+
+/// `simulate_many` gives each system's report as `simulate` does, to the
+/// bit, and a rejected system's error without stopping the others.
+#[test]
+fn systems_run_together_report_as_alone() {
+    use pancat_studies::analyses::{simulate_many, ModesCache};
+    let base = pancat_sim::reference::system("baseline").unwrap();
+    let mut specs: Vec<pancat_sim::SystemSpec> = (0..6)
+        .map(|i| {
+            let mut s = base.clone();
+            s.pantographs[0].head_damping = 50.0 + 40.0 * i as f64;
+            s
+        })
+        .collect();
+    specs[3].pantographs[0].head_mass = Some(-1.0);
+    let opts = pancat_sim::RunOptions::default();
+    let together = simulate_many(&specs, &opts, &ModesCache::default());
+    for (i, (spec, r)) in specs.iter().zip(&together).enumerate() {
+        match pancat_sim::System::from_spec(spec) {
+            Ok(sys) => {
+                let alone = pancat_sim::simulate(&sys, &opts).unwrap();
+                assert_eq!(
+                    format!("{alone:?}"),
+                    format!("{:?}", r.as_ref().unwrap()),
+                    "{i}"
+                );
+            }
+            Err(e) => assert!(
+                r.as_ref().unwrap_err().to_string().contains("head_mass"),
+                "{i}: {e}"
+            ),
+        }
+    }
+    assert!(together[3].is_err());
+}
