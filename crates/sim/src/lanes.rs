@@ -34,6 +34,8 @@ pub trait Real:
     fn min(self, other: Self) -> Self;
     /// [`f64::max`] (lane by lane).
     fn max(self, other: Self) -> Self;
+    /// `self > other` (lane by lane; false where either is NaN).
+    fn greater(self, other: Self) -> Self::Mask;
     /// `yes` where `mask` holds, else `no` (lane by lane).
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
     /// Whether `mask` holds anywhere.
@@ -53,6 +55,10 @@ impl Real for f64 {
     #[inline(always)]
     fn max(self, other: Self) -> Self {
         f64::max(self, other)
+    }
+    #[inline(always)]
+    fn greater(self, other: Self) -> bool {
+        self > other
     }
     #[inline(always)]
     fn select(mask: bool, yes: Self, no: Self) -> Self {
@@ -234,6 +240,10 @@ impl Real for Lanes {
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         ops::max(self, o)
+    }
+    #[inline(always)]
+    fn greater(self, other: Self) -> [bool; WIDTH] {
+        std::array::from_fn(|l| self.0[l] > other.0[l])
     }
     #[inline(always)]
     fn select(mask: [bool; WIDTH], yes: Self, no: Self) -> Self {

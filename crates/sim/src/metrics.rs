@@ -6,9 +6,18 @@
 //! Separation start and end times are located between samples by linear
 //! interpolation of the shoe compression; durations are classified as Peters
 //! does (Section 1.2.1): < 5 ms harmless, 5–20 ms damaging, > 20 ms power lost.
+//!
+//! The running moments and extremes are [`Moments`], over any
+//! [`crate::lanes::Real`]: a run's own, or a batch's lane by lane while its
+//! runs step in lanes ([`LaneMonitors`], [`crate::run::simulate_batch`]),
+//! the same operations either way. A new running metric goes in
+//! [`Moments::update`] (and the lanes' gather and scatter), or, where it
+//! branches per run as the separations do, in
+//! `ContactMonitor::track_separation`'s kind of per-run code.
 
 use serde::{Deserialize, Serialize};
 
+use crate::lanes::{Lanes, Real, WIDTH};
 use crate::statistics::{ContactStatistics, StatisticsDetail};
 
 /// Separations counted by duration (Peters' classes).
@@ -141,15 +150,78 @@ pub struct ContactMonitor {
     to: f64,
     active: bool,
     samples: usize,
-    mean: f64,
-    m2: f64,
-    min: f64,
-    max: f64,
-    peak: PeakUplift,
+    moments: Moments<f64>,
     seps: Separations,
     open_since: Option<f64>,
     last: Option<(f64, f64)>,
-    actuator: (f64, f64),
+}
+
+/// Whether a sample at `t` (s) lies in the window [from, to] (to 1 ns).
+#[inline(always)]
+fn within(from: f64, to: f64, t: f64) -> bool {
+    let eps = 1e-9;
+    !(t < from - eps || t > to + eps)
+}
+
+/// A monitor's running moments and extremes over any [`Real`]: one run's,
+/// or a batch's lane by lane ([`LaneMonitors`]); the one home of their
+/// update.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Moments<T> {
+    mean: T,
+    m2: T,
+    min: T,
+    max: T,
+    /// The largest uplift: when (s), where (m), how much (m).
+    peak_time: T,
+    peak_position: T,
+    peak_displacement: T,
+    /// The actuator force's range, N.
+    actuator_min: T,
+    actuator_max: T,
+}
+
+impl<T: Real> Moments<T> {
+    fn new(from: f64) -> Self {
+        Moments {
+            mean: T::splat(0.0),
+            m2: T::splat(0.0),
+            min: T::splat(f64::INFINITY),
+            max: T::splat(f64::NEG_INFINITY),
+            peak_time: T::splat(from),
+            peak_position: T::splat(0.0),
+            peak_displacement: T::splat(f64::NEG_INFINITY),
+            actuator_min: T::splat(f64::INFINITY),
+            actuator_max: T::splat(f64::NEG_INFINITY),
+        }
+    }
+
+    /// The sample at `t` (s), position `x` (m), the `samples`-th in the
+    /// window ([`ContactMonitor::observe`]).
+    #[inline(always)]
+    fn update(
+        &mut self,
+        samples: usize,
+        (t, x): (f64, f64),
+        y_cat: T,
+        compression: T,
+        actuator: T,
+    ) {
+        let force = compression.max(T::splat(0.0));
+        let delta = force - self.mean;
+        self.mean = self.mean + delta / T::splat(samples as f64);
+        self.m2 = self.m2 + delta * (force - self.mean);
+        self.min = self.min.min(force);
+        self.max = self.max.max(force);
+        let higher = T::greater(y_cat, self.peak_displacement);
+        if T::any(higher) {
+            self.peak_time = T::select(higher, T::splat(t), self.peak_time);
+            self.peak_position = T::select(higher, T::splat(x), self.peak_position);
+            self.peak_displacement = T::select(higher, y_cat, self.peak_displacement);
+        }
+        self.actuator_min = self.actuator_min.min(actuator);
+        self.actuator_max = self.actuator_max.max(actuator);
+    }
 }
 
 impl ContactMonitor {
@@ -161,19 +233,10 @@ impl ContactMonitor {
             to,
             active,
             samples: 0,
-            mean: 0.0,
-            m2: 0.0,
-            min: f64::INFINITY,
-            max: f64::NEG_INFINITY,
-            peak: PeakUplift {
-                time: from,
-                position: 0.0,
-                displacement: f64::NEG_INFINITY,
-            },
+            moments: Moments::new(from),
             seps: Separations::default(),
             open_since: None,
             last: None,
-            actuator: (f64::INFINITY, f64::NEG_INFINITY),
         }
     }
 
@@ -182,26 +245,26 @@ impl ContactMonitor {
     /// separated) and actuator force (N).
     #[inline(always)]
     pub fn observe(&mut self, t: f64, x: f64, y_cat: f64, compression: f64, actuator: f64) {
-        let eps = 1e-9;
-        if t < self.from - eps || t > self.to + eps {
+        if !self.in_window(t) {
             return;
         }
-        let force = compression.max(0.0);
         self.samples += 1;
-        let delta = force - self.mean;
-        self.mean += delta / self.samples as f64;
-        self.m2 += delta * (force - self.mean);
-        self.min = self.min.min(force);
-        self.max = self.max.max(force);
-        if y_cat > self.peak.displacement {
-            self.peak = PeakUplift {
-                time: t,
-                position: x,
-                displacement: y_cat,
-            };
-        }
-        self.actuator.0 = self.actuator.0.min(actuator);
-        self.actuator.1 = self.actuator.1.max(actuator);
+        let samples = self.samples;
+        self.moments
+            .update(samples, (t, x), y_cat, compression, actuator);
+        self.track_separation(t, compression);
+    }
+
+    /// Whether a sample at `t` (s) lies in the window.
+    #[inline(always)]
+    fn in_window(&self, t: f64) -> bool {
+        within(self.from, self.to, t)
+    }
+
+    /// The separation state after the sample at `t` (s) with the shoe
+    /// compression `compression` (N).
+    #[inline(always)]
+    fn track_separation(&mut self, t: f64, compression: f64) {
         let separated = compression <= 0.0;
         match (self.open_since, separated) {
             (None, true) => {
@@ -245,8 +308,9 @@ impl ContactMonitor {
             self.close(t - start);
         }
         let n = self.samples.max(1) as f64;
+        let m = self.moments;
         let (min, max) = if self.samples > 0 {
-            (self.min, self.max)
+            (m.min, m.max)
         } else {
             (0.0, 0.0)
         };
@@ -257,21 +321,109 @@ impl ContactMonitor {
             delta_f: max - min,
             min_force: min,
             max_force: max,
-            mean_force: self.mean,
-            std_force: (self.m2 / n).sqrt(),
+            mean_force: m.mean,
+            std_force: (m.m2 / n).sqrt(),
             peak_uplift: if self.samples > 0 {
-                self.peak
+                PeakUplift {
+                    time: m.peak_time,
+                    position: m.peak_position,
+                    displacement: m.peak_displacement,
+                }
             } else {
                 PeakUplift::default()
             },
             separations: self.seps,
             actuator_force: if self.active && self.samples > 0 {
-                Some(self.actuator)
+                Some((m.actuator_min, m.actuator_max))
             } else {
                 None
             },
             statistics: None,
             statistics_detail: None,
+        }
+    }
+}
+
+/// The monitors of a batch's runs ([`crate::run::simulate_batch`]) while
+/// they step in lanes: their moments lane by lane, each run's separations
+/// in its own monitor. The same operations on the same values as each
+/// monitor alone, so the same bits.
+pub(crate) struct LaneMonitors {
+    from: f64,
+    to: f64,
+    samples: usize,
+    moments: Moments<Lanes>,
+}
+
+impl LaneMonitors {
+    /// The monitors `ms` in lanes, or `None` where their windows or
+    /// sample counts differ.
+    pub(crate) fn gather(ms: [&ContactMonitor; WIDTH]) -> Option<Self> {
+        let m0 = ms[0];
+        if ms
+            .iter()
+            .any(|m| (m.from, m.to, m.samples) != (m0.from, m0.to, m0.samples))
+        {
+            return None;
+        }
+        let l = |f: &dyn Fn(&Moments<f64>) -> f64| Lanes::from_fn(|c| f(&ms[c].moments));
+        Some(LaneMonitors {
+            from: m0.from,
+            to: m0.to,
+            samples: m0.samples,
+            moments: Moments {
+                mean: l(&|m| m.mean),
+                m2: l(&|m| m.m2),
+                min: l(&|m| m.min),
+                max: l(&|m| m.max),
+                peak_time: l(&|m| m.peak_time),
+                peak_position: l(&|m| m.peak_position),
+                peak_displacement: l(&|m| m.peak_displacement),
+                actuator_min: l(&|m| m.actuator_min),
+                actuator_max: l(&|m| m.actuator_max),
+            },
+        })
+    }
+
+    /// [`ContactMonitor::observe`] of each run's sample at `t` (s; the
+    /// runs' monitors `ms`): the position `x` (m) and each run's wire
+    /// uplift, compression and actuator force lane by lane.
+    #[inline(always)]
+    pub(crate) fn observe(
+        &mut self,
+        ms: [&mut ContactMonitor; WIDTH],
+        (t, x): (f64, f64),
+        y_cat: Lanes,
+        compression: Lanes,
+        actuator: Lanes,
+    ) {
+        if !within(self.from, self.to, t) {
+            return;
+        }
+        self.samples += 1;
+        self.moments
+            .update(self.samples, (t, x), y_cat, compression, actuator);
+        for (c, m) in ms.into_iter().enumerate() {
+            m.track_separation(t, compression.0[c]);
+        }
+    }
+
+    /// The moments back into the runs' monitors `ms`.
+    pub(crate) fn scatter(&self, ms: [&mut ContactMonitor; WIDTH]) {
+        let m = &self.moments;
+        for (c, mon) in ms.into_iter().enumerate() {
+            mon.samples = self.samples;
+            mon.moments = Moments {
+                mean: m.mean.0[c],
+                m2: m.m2.0[c],
+                min: m.min.0[c],
+                max: m.max.0[c],
+                peak_time: m.peak_time.0[c],
+                peak_position: m.peak_position.0[c],
+                peak_displacement: m.peak_displacement.0[c],
+                actuator_min: m.actuator_min.0[c],
+                actuator_max: m.actuator_max.0[c],
+            };
         }
     }
 }

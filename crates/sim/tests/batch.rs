@@ -2,6 +2,7 @@
 //! exactly as alone: every metric to the bit (the reports' debug forms,
 //! which print each `f64` so that it reads back to the same bits, are
 //! equal), in every branch of the lane step — contact lost and regained,
+//! the monitors in lanes or (windows that differ) one by one,
 //! a pre-sag, stops, a series suspension, a start off the catenary and a
 //! run leaving it — and in groups that cannot go in lanes. (Runs that end
 //! early in a batch, which a passive pantograph's cannot with valid input,
@@ -83,6 +84,10 @@ fn batched_runs_match_single_runs() {
         });
     });
     check("modern, pre-sag, stops", &specs, 1);
+
+    // Windows that differ (the monitors then go one by one).
+    let specs = variants(&fast, 4, |i, s| s.window.start = 0.3 + 0.2 * i as f64);
+    check("windows", &specs, 1);
 
     // Starting off the catenary, and leaving it before the end.
     for start in [-20.0, 60.0] {

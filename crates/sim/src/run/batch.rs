@@ -12,7 +12,8 @@
 use super::driver::Run;
 use super::{simulate, RunOptions, RunReport, RunStatus};
 use crate::error::SimError;
-use crate::lanes::{Lanes, WIDTH};
+use crate::lanes::{Lanes, Real, WIDTH};
+use crate::metrics::LaneMonitors;
 use crate::pantograph::dynamics::TwoMassLaw;
 use crate::system::System;
 
@@ -173,6 +174,8 @@ unsafe fn lanes_from_one(
             law,
         )
     };
+    // The monitors in lanes too, where their windows agree.
+    let mut monitors = LaneMonitors::gather(runs.each_ref().map(Run::monitor));
     let mut k = 1;
     // Where the runs go on alone, and whether step k − 1's checks are left to them.
     let mut checks_left = false;
@@ -185,10 +188,23 @@ unsafe fn lanes_from_one(
                 break;
             }
         }
-        for c in 0..WIDTH {
-            let contact = begun.contact.map(|(y, f)| (y.0[c], f.0[c]));
-            let pant = batch.pant_lane(c);
-            runs[c].observe_lane(systems[c], k, contact, begun.rest, &pant);
+        match (&mut monitors, begun.contact) {
+            (Some(monitors), Some((y, f))) => {
+                // (The actuator force of a passive pantograph, the only
+                // kind in lanes, is 0: `Pantograph::actuator_force`.)
+                let t = k as f64 * first.time_step;
+                let at = (t, first.position(0, t));
+                let (uplift, none) = (y - Lanes::splat(begun.rest), Lanes::splat(0.0));
+                monitors.observe(runs.each_mut().map(Run::monitor_mut), at, uplift, f, none);
+            }
+            (Some(_), None) => {}
+            (None, _) => {
+                for c in 0..WIDTH {
+                    let contact = begun.contact.map(|(y, f)| (y.0[c], f.0[c]));
+                    let pant = batch.pant_lane(c);
+                    runs[c].observe_lane(systems[c], k, contact, begun.rest, &pant);
+                }
+            }
         }
         // SAFETY: this function runs with AVX2 and FMA.
         unsafe { lean.complete_lanes(&mut batch, systems, k, &begun) };
@@ -203,6 +219,9 @@ unsafe fn lanes_from_one(
             batch.flush_decayed();
         }
         k += 1;
+    }
+    if let Some(monitors) = &monitors {
+        monitors.scatter(runs.each_mut().map(Run::monitor_mut));
     }
     {
         let parts = runs.each_mut().map(|r| r.lane_parts());

@@ -181,6 +181,16 @@ impl Run {
         self.end_step(sys, k)
     }
 
+    /// The monitor of the run's first pantograph.
+    pub(super) fn monitor(&self) -> &ContactMonitor {
+        &self.monitors[0]
+    }
+
+    /// [`Run::monitor`], to change.
+    pub(super) fn monitor_mut(&mut self) -> &mut ContactMonitor {
+        &mut self.monitors[0]
+    }
+
     /// The length of the state vector.
     pub(super) fn state_len(&self) -> usize {
         self.y.len()
