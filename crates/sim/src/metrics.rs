@@ -7,11 +7,11 @@
 //! interpolation of the shoe compression; durations are classified as Peters
 //! does (Section 1.2.1): < 5 ms harmless, 5–20 ms damaging, > 20 ms power lost.
 //!
-//! The running moments and extremes are [`Moments`], over any
-//! [`crate::lanes::Real`]: a run's own, or a batch's lane by lane while its
-//! runs step in lanes ([`LaneMonitors`], [`crate::run::simulate_batch`]),
+//! The running moments and extremes are `Moments`, over any number type
+//! (`crate::lanes::Real`): a run's own, or a batch's lane by lane while its
+//! runs step in lanes (`LaneMonitors`, [`crate::run::simulate_batch`]),
 //! the same operations either way. A new running metric goes in
-//! [`Moments::update`] (and the lanes' gather and scatter), or, where it
+//! `Moments::update` (and the lanes' gather and scatter), or, where it
 //! branches per run as the separations do, in
 //! `ContactMonitor::track_separation`'s kind of per-run code.
 
