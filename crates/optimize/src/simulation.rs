@@ -122,16 +122,26 @@ fn run_speed(
     modes: Option<&Arc<Modes>>,
     speed: f64,
 ) -> (Result<SpeedOutcome, String>, usize) {
-    let mut spec = spec.clone();
-    spec.speed_kmh = speed;
-    let sys = match modes {
-        Some(m) => pancat_sim::System::with_modes(&spec, m.clone()),
-        None => pancat_sim::System::from_spec(&spec),
-    };
-    match sys {
-        Err(e) => (Err(format!("rejected by the model: {e}")), 0),
+    match system_at_speed(spec, modes, speed) {
+        Err(e) => (Err(e), 0),
         Ok(sys) => (measure(settings, &sys, speed), 1),
     }
+}
+
+/// `spec`'s system at `speed` (km/h; on `modes` when given), or why the
+/// model rejects it.
+fn system_at_speed(
+    spec: &SystemSpec,
+    modes: Option<&Arc<Modes>>,
+    speed: f64,
+) -> Result<pancat_sim::System, String> {
+    let mut spec = spec.clone();
+    spec.speed_kmh = speed;
+    match modes {
+        Some(m) => pancat_sim::System::with_modes(&spec, m.clone()),
+        None => pancat_sim::System::from_spec(&spec),
+    }
+    .map_err(|e| format!("rejected by the model: {e}"))
 }
 
 /// Runs a built system and takes the metric of the pantograph evaluated.
@@ -236,10 +246,8 @@ pub fn evaluate_systems(
         let mut built = Vec::with_capacity(specs.len());
         for (i, spec) in specs.iter().enumerate() {
             let Ok(spec) = spec else { continue };
-            let mut spec = spec.clone();
-            spec.speed_kmh = speed;
-            match pancat_sim::System::with_modes(&spec, modes.clone()) {
-                Err(e) => runs[i].push((Err(format!("rejected by the model: {e}")), 0)),
+            match system_at_speed(spec, Some(modes), speed) {
+                Err(e) => runs[i].push((Err(e), 0)),
                 Ok(sys) => match check_statistics(settings, &sys, speed) {
                     Err(e) => runs[i].push((Err(e), 1)),
                     Ok(()) => built.push((i, sys)),

@@ -264,7 +264,7 @@ impl ContactMonitor {
     /// The separation state after the sample at `t` (s) with the shoe
     /// compression `compression` (N).
     #[inline(always)]
-    fn track_separation(&mut self, t: f64, compression: f64) {
+    pub(crate) fn track_separation(&mut self, t: f64, compression: f64) {
         let separated = compression <= 0.0;
         match (self.open_since, separated) {
             (None, true) => {
@@ -385,27 +385,26 @@ impl LaneMonitors {
         })
     }
 
-    /// [`ContactMonitor::observe`] of each run's sample at `t` (s; the
-    /// runs' monitors `ms`): the position `x` (m) and each run's wire
-    /// uplift, compression and actuator force lane by lane.
+    /// [`ContactMonitor::observe`]'s moments of each run's sample at `t`
+    /// (s): the position `x` (m) and each run's wire uplift, compression
+    /// and actuator force lane by lane. Whether the sample lies in the
+    /// window; if so, each run's monitor then takes its separations
+    /// ([`ContactMonitor::track_separation`]).
     #[inline(always)]
     pub(crate) fn observe(
         &mut self,
-        ms: [&mut ContactMonitor; WIDTH],
         (t, x): (f64, f64),
         y_cat: Lanes,
         compression: Lanes,
         actuator: Lanes,
-    ) {
+    ) -> bool {
         if !within(self.from, self.to, t) {
-            return;
+            return false;
         }
         self.samples += 1;
         self.moments
             .update(self.samples, (t, x), y_cat, compression, actuator);
-        for (c, m) in ms.into_iter().enumerate() {
-            m.track_separation(t, compression.0[c]);
-        }
+        true
     }
 
     /// The moments back into the runs' monitors `ms`.

@@ -60,7 +60,7 @@ pub const FLUSH_EVERY: usize = 64;
 /// Sets the values of `y` below [`DECAYED`] in magnitude to zero
 /// (branch-free, so the compiler vectorises it).
 #[inline(always)]
-fn flush_decayed(y: &mut [f64]) {
+pub(crate) fn flush_decayed(y: &mut [f64]) {
     for v in y.iter_mut() {
         *v = if v.abs() < DECAYED { 0.0 } else { *v };
     }
@@ -121,7 +121,7 @@ pub struct RunReport {
 /// Whether every value is finite; branch-free partial sums (a NaN or an
 /// infinity anywhere makes a sum non-finite).
 #[inline(always)]
-fn all_finite(y: &[f64]) -> bool {
+pub(crate) fn all_finite(y: &[f64]) -> bool {
     let mut acc = [0.0f64; 4];
     let mut chunks = y.chunks_exact(4);
     for c in &mut chunks {

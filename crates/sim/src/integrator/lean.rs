@@ -82,12 +82,32 @@ impl Lean {
     /// The wire height at pantograph `p` for a modal part `modal` at point
     /// `i` of a step's window `pts` (the static shape added with a pre-sag).
     #[inline(always)]
-    fn wire(&self, pts: &[Block], i: usize, p: usize, modal: f64) -> f64 {
+    /// (A run's or, lane by lane, a batch's: the static shape is theirs.)
+    fn wire<T: Real>(&self, pts: &[Block], i: usize, p: usize, modal: T) -> T {
         if self.rest {
-            modal + pts[i * self.stride + (p + 1) * self.width - 1][0]
+            modal + T::splat(pts[i * self.stride + (p + 1) * self.width - 1][0])
         } else {
             modal
         }
+    }
+
+    /// Pantograph `p`'s stop after a step that ended with its states `s`,
+    /// the modal part `start` of the wire height there (the next step's
+    /// start) and the stop `stop` ([`Pantograph::update_stops`] with the
+    /// contact force there).
+    #[inline(always)]
+    fn stop_at_end(
+        &self,
+        pant: &Pantograph,
+        pts: &[Block],
+        p: usize,
+        s: &mut [f64],
+        start: f64,
+        stop: Stop,
+    ) -> Stop {
+        let y_cat = self.wire(pts, 2, p, start);
+        let compression = contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat);
+        pant.update_stops(s, contact::contact_force(compression), stop)
     }
 
     /// Pantograph `p`'s shapes at point `i` of `pts`.
@@ -299,12 +319,8 @@ impl Lean {
                 continue;
             }
             let off = self.off + p * ns;
-            let y_cat = self.wire(pts, 2, p, st.red.start(p));
-            let compression =
-                contact::compression(pant.uplift_force, pant.shoe_stiffness, y[off], y_cat);
-            let force = contact::contact_force(compression);
-            let e = off + pant.n_states();
-            stops[p] = pant.update_stops(&mut y[off..e], force, stops[p]);
+            let s = &mut y[off..off + pant.n_states()];
+            stops[p] = self.stop_at_end(pant, pts, p, s, st.red.start(p), stops[p]);
         }
     }
 

@@ -211,6 +211,12 @@ pub(crate) struct WireSums<T> {
 }
 
 impl<T: Real> WireSums<T> {
+    /// The wire displacement's modal part at the step's start.
+    #[inline(always)]
+    pub(crate) fn start(&self) -> T {
+        self.s1
+    }
+
     /// [`Reduction::wire`] for these sums.
     #[inline(always)]
     pub(crate) fn wire(&self, s: usize, h: f64, f: &[[T; 2]; 4], n_p: usize) -> T {

@@ -156,24 +156,17 @@ unsafe fn lanes_from_one(
     systems: [&System; WIDTH],
     law: TwoMassLaw<Lanes>,
 ) -> usize {
-    use super::{DIVERGENCE_LIMIT, FLUSH_EVERY};
+    use super::checks::{checks_after, within_limits};
     let first = systems[0];
     let steps = first.steps;
     let Some(lean) = runs[0].take_lean() else {
         return 1;
     };
-    let mut batch = {
-        let parts = runs.each_mut().map(|r| {
-            let (y, st, stop) = r.lane_parts();
-            (&*y, &*st, *stop)
-        });
-        lean.gather(
-            parts.map(|p| p.0),
-            parts.map(|p| p.1),
-            parts.map(|p| p.2),
-            law,
-        )
-    };
+    let parts = runs.each_mut().map(|r| {
+        let (y, st, stop) = r.lane_parts();
+        (&*y, &*st, *stop)
+    });
+    let mut batch = lean.gather(parts, law);
     // The monitors in lanes too, where their windows agree.
     let mut monitors = LaneMonitors::gather(runs.each_ref().map(Run::monitor));
     let mut k = 1;
@@ -182,8 +175,7 @@ unsafe fn lanes_from_one(
     while k < steps - 1 {
         let begun = lean.begin_lanes(&batch, first, k);
         if let Some((y, f)) = begun.contact {
-            let within = |v: f64| v.abs() <= DIVERGENCE_LIMIT;
-            if !(0..WIDTH).all(|c| within(f.0[c]) && within(y.0[c])) {
+            if !(0..WIDTH).all(|c| within_limits(y.0[c], f.0[c])) {
                 // The runs take this step alone, and one ends there.
                 break;
             }
@@ -195,7 +187,11 @@ unsafe fn lanes_from_one(
                 let t = k as f64 * first.time_step;
                 let at = (t, first.position(0, t));
                 let (uplift, none) = (y - Lanes::splat(begun.rest), Lanes::splat(0.0));
-                monitors.observe(runs.each_mut().map(Run::monitor_mut), at, uplift, f, none);
+                if monitors.observe(at, uplift, f, none) {
+                    for (c, run) in runs.iter_mut().enumerate() {
+                        run.monitor_mut().track_separation(t, f.0[c]);
+                    }
+                }
             }
             (Some(_), None) => {}
             (None, _) => {
@@ -208,14 +204,14 @@ unsafe fn lanes_from_one(
         }
         // SAFETY: this function runs with AVX2 and FMA.
         unsafe { lean.complete_lanes(&mut batch, systems, k, &begun) };
-        let checked = k % FLUSH_EVERY == FLUSH_EVERY - 1 || k + 1 == steps;
+        let (checked, flushed) = checks_after(k, steps);
         if checked && !batch.all_finite() {
             // The runs check the step's end alone; one ends there.
             checks_left = true;
             k += 1;
             break;
         }
-        if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
+        if flushed {
             batch.flush_decayed();
         }
         k += 1;
@@ -223,16 +219,7 @@ unsafe fn lanes_from_one(
     if let Some(monitors) = &monitors {
         monitors.scatter(runs.each_mut().map(Run::monitor_mut));
     }
-    {
-        let parts = runs.each_mut().map(|r| r.lane_parts());
-        let [a, b, c, d] = parts;
-        lean.scatter(
-            &batch,
-            [a.0, b.0, c.0, d.0],
-            [a.1, b.1, c.1, d.1],
-            [a.2, b.2, c.2, d.2],
-        );
-    }
+    lean.scatter(&batch, runs.each_mut().map(|r| r.lane_parts()));
     runs[0].put_lean(lean);
     for (c, run) in runs.iter_mut().enumerate() {
         run.resume_at(k);

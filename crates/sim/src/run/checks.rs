@@ -22,9 +22,9 @@ pub(super) fn diverged(
     t: f64,
     reached: &mut usize,
 ) -> Option<RunStatus> {
-    let p = contacts.iter().position(|c| {
-        c.is_some_and(|(y, f)| !(f.abs() <= DIVERGENCE_LIMIT && y.abs() <= DIVERGENCE_LIMIT))
-    })?;
+    let p = contacts
+        .iter()
+        .position(|c| c.is_some_and(|(y, f)| !within_limits(y, f)))?;
     let quantity = match y.iter().position(|v| !v.is_finite()) {
         Some(i) => {
             *reached = k;
@@ -49,7 +49,8 @@ pub(super) fn after_step(
     t: f64,
     reached: &mut usize,
 ) -> Option<RunStatus> {
-    if k % FLUSH_EVERY == FLUSH_EVERY - 1 || k + 1 == sys.steps {
+    let (checked, flushed) = checks_after(k, sys.steps);
+    if checked {
         if !all_finite(y) {
             let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
             *reached = k + 1;
@@ -58,11 +59,27 @@ pub(super) fn after_step(
                 quantity: non_finite_name(sys, i),
             });
         }
-        if k % FLUSH_EVERY == FLUSH_EVERY - 1 {
+        if flushed {
             flush_decayed(y);
         }
     }
     None
+}
+
+/// Whether a contact's wire displacement `y_cat` (m) and compression
+/// (N) are within any representable physics ([`DIVERGENCE_LIMIT`]).
+#[inline(always)]
+pub(super) fn within_limits(y_cat: f64, compression: f64) -> bool {
+    compression.abs() <= DIVERGENCE_LIMIT && y_cat.abs() <= DIVERGENCE_LIMIT
+}
+
+/// After step `k` of `steps`: whether the whole state is checked for
+/// finiteness, and whether its decayed values are flushed
+/// ([`FLUSH_EVERY`]).
+#[inline(always)]
+pub(super) fn checks_after(k: usize, steps: usize) -> (bool, bool) {
+    let flushed = k % FLUSH_EVERY == FLUSH_EVERY - 1;
+    (flushed || k + 1 == steps, flushed)
 }
 
 fn non_finite_name(sys: &System, i: usize) -> String {

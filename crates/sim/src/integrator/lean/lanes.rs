@@ -73,23 +73,16 @@ impl LaneBatch {
         std::array::from_fn(|j| self.pant[j].0[c])
     }
 
-    /// Whether every value of the state is finite (`run::all_finite`).
+    /// Whether every value of the state is finite ([`crate::run::all_finite`]).
     pub(crate) fn all_finite(&self) -> bool {
-        let finite = |v: &Lanes| v.0.iter().all(|x| x.is_finite());
-        self.z.iter().chain(&self.zd).chain(&self.pant).all(finite)
+        let all = self.z.iter().chain(&self.zd).chain(&self.pant);
+        all.map(|v| &v.0[..]).all(crate::run::all_finite)
     }
 
-    /// Sets the values of the state below [`crate::run::DECAYED`] in
-    /// magnitude to zero (`run::flush_decayed`).
+    /// The state's decayed values flushed to zero ([`crate::run::flush_decayed`]).
     pub(crate) fn flush_decayed(&mut self) {
         for v in self.z.iter_mut().chain(&mut self.zd).chain(&mut self.pant) {
-            for x in v.0.iter_mut() {
-                *x = if x.abs() < crate::run::DECAYED {
-                    0.0
-                } else {
-                    *x
-                };
-            }
+            crate::run::flush_decayed(&mut v.0);
         }
     }
 }
@@ -117,24 +110,22 @@ impl Lean {
             && self.rest == other.rest
     }
 
-    /// The runs' states `ys`, carried sums `sts` and stops as a batch
+    /// The runs' states, carried sums and stops (`runs[c]`) as a batch
     /// (their pantographs' coefficients `law`), at a step's start after
     /// the first.
     pub(crate) fn gather(
         &self,
-        ys: [&[f64]; WIDTH],
-        sts: [&LeanStep; WIDTH],
-        stops: [Stop; WIDTH],
+        runs: [(&[f64], &LeanStep, Stop); WIDTH],
         law: TwoMassLaw<Lanes>,
     ) -> LaneBatch {
         let n = self.nb * LANES;
-        let mode = |i: usize| Lanes::from_fn(|c| ys[c][i]);
+        let mode = |i: usize| Lanes::from_fn(|c| runs[c].0[i]);
         LaneBatch {
             z: (0..n).map(mode).collect(),
             zd: (n..2 * n).map(mode).collect(),
             pant: std::array::from_fn(|j| mode(self.off + j)),
-            sums: WireSums::gather(std::array::from_fn(|c| sts[c].red.sums(0))),
-            stops,
+            sums: WireSums::gather(std::array::from_fn(|c| runs[c].1.red.sums(0))),
+            stops: runs.map(|r| r.2),
             law,
         }
     }
@@ -143,12 +134,10 @@ impl Lean {
     pub(crate) fn scatter(
         &self,
         b: &LaneBatch,
-        ys: [&mut [f64]; WIDTH],
-        sts: [&mut LeanStep; WIDTH],
-        stops: [&mut Stop; WIDTH],
+        runs: [(&mut [f64], &mut LeanStep, &mut Stop); WIDTH],
     ) {
         let n = self.nb * LANES;
-        for (c, ((y, st), stop)) in ys.into_iter().zip(sts).zip(stops).enumerate() {
+        for (c, (y, st, stop)) in runs.into_iter().enumerate() {
             for i in 0..n {
                 y[i] = b.z[i].0[c];
                 y[n + i] = b.zd[i].0[c];
@@ -176,10 +165,7 @@ impl Lean {
                 force,
             };
         }
-        let s1 = b
-            .sums
-            .wire(0, sys.time_step, &[[Lanes::splat(0.0); 2]; 4], 1);
-        let y_cat = self.wire_lanes(pts, 0, s1);
+        let y_cat = self.wire(pts, 0, 0, b.sums.start());
         let compression =
             compression_of(b.law.uplift_force, b.law.shoe_stiffness, b.pant[0], y_cat);
         let force = contact_force_of(compression);
@@ -187,16 +173,6 @@ impl Lean {
             contact: Some((y_cat, compression)),
             rest,
             force,
-        }
-    }
-
-    /// [`Lean::wire`] for the batch at point `i` of `pts`.
-    #[inline(always)]
-    fn wire_lanes(&self, pts: &[Block], i: usize, modal: Lanes) -> Lanes {
-        if self.rest {
-            modal + Lanes::splat(pts[i * self.stride + self.width - 1][0])
-        } else {
-            modal
         }
     }
 
@@ -230,12 +206,9 @@ impl Lean {
             if pant.stops.is_none() {
                 continue;
             }
-            let mut s: [f64; 5] = std::array::from_fn(|j| b.pant[j].0[c]);
-            let y_cat = self.wire(pts, 2, 0, b.sums.lane(c).wire(0, dt, &[[0.0; 2]; 4], 1));
-            let compression =
-                crate::contact::compression(pant.uplift_force, pant.shoe_stiffness, s[0], y_cat);
-            let force = crate::contact::contact_force(compression);
-            b.stops[c] = pant.update_stops(&mut s, force, b.stops[c]);
+            let mut s = b.pant_lane(c);
+            let start = b.sums.start().0[c];
+            b.stops[c] = self.stop_at_end(pant, pts, 0, &mut s, start, b.stops[c]);
             for j in 0..5 {
                 b.pant[j].0[c] = s[j];
             }
@@ -254,7 +227,12 @@ impl Lean {
         under: [bool; 2],
     ) -> [[Lanes; 2]; 4] {
         let zero = Lanes::splat(0.0);
-        let engaged = b.stops.map(|s| s != Stop::Free);
+        // (Loops, not array maps, in the step: those the compiler may
+        // leave as calls.)
+        let mut engaged = [false; WIDTH];
+        for (e, s) in engaged.iter_mut().zip(&b.stops) {
+            *e = *s != Stop::Free;
+        }
         let y0 = b.pant;
         let mut f = [[zero; 2]; 4];
         f[0][0] = begun.force;
@@ -297,7 +275,7 @@ impl Lean {
             return [zero; 5];
         }
         let modal = sums.wire(s, dt, f, 1);
-        let y_cat = self.wire_lanes(pts, if s == 3 { 2 } else { 1 }, modal);
+        let y_cat = self.wire(pts, if s == 3 { 2 } else { 1 }, 0, modal);
         let compression = compression_of(law.uplift_force, law.shoe_stiffness, x[0], y_cat);
         let force = contact_force_of(compression);
         f[s][0] = force;
