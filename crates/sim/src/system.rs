@@ -42,7 +42,7 @@ mod checks;
 mod settings;
 mod stability;
 
-use checks::{check, check_step, too_many_pantographs, Checked};
+use checks::{check, too_many_pantographs, Checked};
 
 /// A validated, ready-to-run system (see the module docs).
 ///
@@ -105,8 +105,9 @@ pub struct System {
     pub(crate) uniform_states: usize,
     /// Tension-only droppers near the pantographs, if the catenary has them.
     pub(crate) slack: Option<Slack>,
-    /// The model's largest stable RK4 step, s, and what sets it.
-    limit: stability::Limit,
+    /// The model's largest stable RK4 step, s, and what sets it (computed
+    /// when first needed).
+    stability: stability::Stability,
 }
 
 /// Fastest train accepted, km/h.
@@ -187,8 +188,8 @@ impl System {
         run: RunSettings,
     ) -> Result<Self, SimError> {
         let checked = check(&modes, &pantographs, &run)?;
-        let limit = stability::stability_limit(&modes, &pantographs);
-        check_step(run.time_step(), &limit)?;
+        let stability = stability::Stability::new(&modes, &pantographs);
+        stability.check(run.time_step(), &modes, &pantographs)?;
         let zeta = modes.catenary.damping_ratio;
         let stiffness: Vec<f64> = modes.omega.iter().map(|w| w * w).collect();
         let damping: Vec<f64> = match modes.catenary.rayleigh {
@@ -232,7 +233,7 @@ impl System {
             offsets,
             uniform_states,
             slack,
-            limit,
+            stability,
         };
         sys.apply(run, checked);
         Ok(sys)
@@ -257,7 +258,8 @@ impl System {
     /// error the system is unchanged. Computes no modes or eigenvalues.
     pub fn set_run_settings(&mut self, run: RunSettings) -> Result<(), SimError> {
         let checked = check(&self.modes, &self.pantographs, &run)?;
-        check_step(run.time_step(), &self.limit)?;
+        self.stability
+            .check(run.time_step(), &self.modes, &self.pantographs)?;
         self.apply(run, checked);
         Ok(())
     }
@@ -274,13 +276,13 @@ impl System {
     /// error the system is unchanged. The catenary's modes are kept.
     pub fn set_pantographs(&mut self, pantographs: Vec<Pantograph>) -> Result<(), SimError> {
         let checked = check(&self.modes, &pantographs, &self.run)?;
-        let limit = stability::stability_limit(&self.modes, &pantographs);
-        check_step(self.run.time_step(), &limit)?;
+        let stability = stability::Stability::new(&self.modes, &pantographs);
+        stability.check(self.run.time_step(), &self.modes, &pantographs)?;
         let (offsets, uniform_states) = layout(&self.modes, &pantographs);
         self.pantographs = pantographs;
         self.offsets = offsets;
         self.uniform_states = uniform_states;
-        self.limit = limit;
+        self.stability = stability;
         self.apply(self.run.clone(), checked);
         Ok(())
     }
@@ -373,7 +375,9 @@ impl System {
     }
 
     /// The largest stable RK4 step (s) and what sets it, computed once per
-    /// model.
+    /// model, when first asked for (building a system checks its time step
+    /// against a bound on the model's eigenvalues first, and computes the
+    /// limit only where the bound does not clear it).
     ///
     /// Two limits: the fastest kept mode with its damping (exact RK4
     /// region), and for each pantograph the eigenvalues of its assembled
@@ -384,7 +388,8 @@ impl System {
     /// eigenvalue λ allows h ≤ r(arg λ) / |λ|, r the radius of the RK4
     /// region along that ray (the imaginary axis's for an unstable λ).
     pub fn stability_limit(&self) -> (f64, String) {
-        (self.limit.step, self.limit.cause())
+        let limit = self.stability.limit(&self.modes, &self.pantographs);
+        (limit.step, limit.cause())
     }
 
     /// Position of pantograph `p` at time `t`, m.

@@ -1,10 +1,16 @@
 //! The RK4 stability limit of a system's model: the largest time step the
 //! fixed-step integrator may take with these modes and pantographs
 //! ([`stability_limit`]). It depends on the model only, not on the run
-//! settings, so a [`super::System`] computes it once per model and checks
-//! every time step it is given against it.
+//! settings, so a [`super::System`] keeps it ([`Stability`]) and checks
+//! every time step it is given against it. It is computed when first
+//! needed: a bound on the model's eigenvalues, cheap to take, clears a
+//! time step well inside the limit without it ([`Stability::check`]), and
+//! a search builds a system per candidate.
+
+use std::sync::OnceLock;
 
 use crate::catenary::Modes;
+use crate::error::SimError;
 use crate::pantograph::assembly::Damping;
 use crate::pantograph::Pantograph;
 
@@ -71,11 +77,10 @@ pub fn rk4_step_limit(omega: f64, zeta: f64) -> f64 {
     rk4_radius(angle) / omega
 }
 
-/// The largest stable RK4 step for pantograph `p` on a wire of inverse
-/// effective mass `inv_mass` (1/kg) at the contact point (see
-/// [`stability_limit`]), s, and whether the eigenvalue that sets it
-/// is real.
-fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
+/// Pantograph `p`'s state matrix with its head on the shoe spring to a
+/// point mass of inverse mass `inv_mass` (1/kg), standing for the wire
+/// (see [`stability_limit`]).
+fn on_the_wire(p: &Pantograph, inv_mass: f64) -> nalgebra::DMatrix<f64> {
     let a0 = p.state_matrix(p.shoe_stiffness, Damping::Largest, true);
     let ns = a0.nrows();
     let mut a = nalgebra::DMatrix::<f64>::zeros(ns + 2, ns + 2);
@@ -86,6 +91,15 @@ fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
     a[(ns + 1, ns)] = -ks * inv_mass;
     a[(ns + 1, 0)] = ks * inv_mass;
     a[(1, ns)] = ks / p.head_mass();
+    a
+}
+
+/// The largest stable RK4 step for pantograph `p` on a wire of inverse
+/// effective mass `inv_mass` (1/kg) at the contact point (see
+/// [`stability_limit`]), s, and whether the eigenvalue that sets it
+/// is real.
+fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
+    let a = on_the_wire(p, inv_mass);
     let Ok(eigenvalues) = crate::linear::eigenvalues(&a) else {
         // Every eigenvalue lies within the largest row sum of |A|.
         let bound = a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
@@ -106,6 +120,94 @@ fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
         }
     }
     best
+}
+
+/// A model's stability limit, computed when first asked for, and a bound
+/// on its eigenvalues that clears most time steps without it.
+#[derive(Debug, Clone)]
+pub(crate) struct Stability {
+    /// An upper bound on |λ| over the eigenvalues whose rays the limit
+    /// scans (1/s): the kept modes' and each pantograph's on the wire.
+    bound: f64,
+    limit: OnceLock<Limit>,
+}
+
+impl Stability {
+    /// The bound for `modes` and `pantographs` ([`eigenvalue_bound`]);
+    /// the limit is left for when it is needed.
+    pub(super) fn new(modes: &Modes, pantographs: &[Pantograph]) -> Self {
+        Stability {
+            bound: eigenvalue_bound(modes, pantographs),
+            limit: OnceLock::new(),
+        }
+    }
+
+    /// The limit of the model of `modes` and `pantographs` (the ones this
+    /// was made for).
+    pub(super) fn limit(&self, modes: &Modes, pantographs: &[Pantograph]) -> &Limit {
+        self.limit
+            .get_or_init(|| stability_limit(modes, pantographs))
+    }
+
+    /// `time_step` (s) against the limit: cleared without the limit where
+    /// `time_step` · bound < [`INSIDE_BELOW`] (every eigenvalue's h·λ then
+    /// lies inside RK4's region, whose radius along each ray the limit
+    /// scans is larger), else against the limit.
+    pub(super) fn check(
+        &self,
+        time_step: f64,
+        modes: &Modes,
+        pantographs: &[Pantograph],
+    ) -> Result<(), SimError> {
+        if time_step * self.bound < INSIDE_BELOW {
+            return Ok(());
+        }
+        super::checks::check_step(time_step, self.limit(modes, pantographs))
+    }
+}
+
+/// An upper bound on the magnitude of every eigenvalue whose ray
+/// [`stability_limit`] scans, 1/s (∞ where one cannot be had): each kept
+/// mode's (ω, or ω(ζ + √(ζ² − 1)) for an overdamped Rayleigh mode, as
+/// [`crate::catenary::damping::modal_step_limit`] takes it), and for each
+/// pantograph the largest row sum of |A| for its matrix on the wire
+/// ([`on_the_wire`]) balanced (a diagonal similarity, which keeps the
+/// eigenvalues; a row-sum norm bounds every eigenvalue).
+fn eigenvalue_bound(modes: &Modes, pantographs: &[Pantograph]) -> f64 {
+    let n = modes.n_modes();
+    let mut bound = match modes.catenary.rayleigh {
+        None => modes.omega[n - 1],
+        Some(r) => modes
+            .omega
+            .iter()
+            .map(|&w| {
+                let zeta = r.ratio(w);
+                if zeta < 1.0 {
+                    w
+                } else {
+                    w * (zeta + (zeta * zeta - 1.0).sqrt())
+                }
+            })
+            .fold(0.0, f64::max),
+    };
+    if pantographs.is_empty() {
+        return bound;
+    }
+    let inv_mass = modes.max_inverse_mass();
+    for p in pantographs {
+        let mut a = on_the_wire(p, inv_mass);
+        if !a.iter().all(|v| v.is_finite()) {
+            return f64::INFINITY;
+        }
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+        let norm = a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+        bound = bound.max(norm);
+    }
+    if bound.is_nan() {
+        f64::INFINITY
+    } else {
+        bound
+    }
 }
 
 /// A system's stability limit: the largest stable step (s) and what sets
@@ -252,6 +354,84 @@ mod tests {
             }
         }
         lo
+    }
+
+    /// The shipped systems at few modes, and each with a contact spring
+    /// 10⁴ times as stiff (a limit that binds), as (modes, pantographs).
+    fn models() -> Vec<(String, Modes, Vec<Pantograph>)> {
+        let mut out = Vec::new();
+        for name in crate::reference::system_names().unwrap() {
+            let mut spec = crate::reference::system(&name).unwrap();
+            spec.catenary.sine_terms = spec.catenary.sine_terms.min(30);
+            let Ok(sys) = crate::System::from_spec(&spec) else {
+                continue;
+            };
+            let modes = (**sys.modes()).clone();
+            out.push((name.clone(), modes.clone(), sys.pantographs().to_vec()));
+            for p in &mut spec.pantographs {
+                p.shoe_stiffness *= 1e4;
+            }
+            let stiff: Vec<Pantograph> = spec
+                .pantographs
+                .iter()
+                .map(|p| Pantograph::from_spec(p, "p").unwrap())
+                .collect();
+            out.push((format!("{name}, stiff contact"), modes, stiff));
+        }
+        assert!(out.len() >= 16, "{} models", out.len());
+        out
+    }
+
+    #[test]
+    fn the_bound_bounds_every_eigenvalue() {
+        for (name, modes, pants) in models() {
+            let bound = eigenvalue_bound(&modes, &pants);
+            assert!(bound.is_finite() && bound > 0.0, "{name}: {bound}");
+            assert!(modes.omega.iter().all(|&w| w <= bound), "{name}");
+            for p in &pants {
+                let a = on_the_wire(p, modes.max_inverse_mass());
+                for l in crate::linear::eigenvalues(&a).unwrap() {
+                    assert!(
+                        l.norm() <= bound * (1.0 + 1e-12),
+                        "{name}: |λ| = {} > {bound}",
+                        l.norm()
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_check_clears_exactly_the_steps_within_the_limit() {
+        let mut bound_cleared = 0;
+        for (name, modes, pants) in models() {
+            let limit = stability_limit(&modes, &pants).step;
+            for f in [0.01, 0.25, 0.5, 0.9, 0.99, 1.0, 1.01, 1.1, 2.0, 10.0] {
+                let h = f * limit;
+                let st = Stability::new(&modes, &pants);
+                let checked = st.check(h, &modes, &pants);
+                assert_eq!(checked.is_ok(), h <= limit, "{name}: h = {f} × limit");
+                if st.limit.get().is_none() {
+                    bound_cleared += 1;
+                }
+                // Asked for afterwards, the limit is the one computed at once.
+                assert_eq!(st.limit(&modes, &pants), &stability_limit(&modes, &pants));
+            }
+        }
+        // The bound clears the small steps of every model without the limit.
+        assert!(bound_cleared >= 2 * models().len(), "{bound_cleared}");
+    }
+
+    #[test]
+    fn the_thesis_systems_time_steps_are_cleared_without_the_limit() {
+        for name in ["baseline", "ideal", "active", "three-mass"] {
+            let spec = crate::reference::system(name).unwrap();
+            let sys = crate::System::from_spec(&spec).unwrap();
+            let st = Stability::new(sys.modes(), sys.pantographs());
+            st.check(sys.time_step(), sys.modes(), sys.pantographs())
+                .unwrap();
+            assert!(st.limit.get().is_none(), "{name}");
+        }
     }
 
     #[test]
