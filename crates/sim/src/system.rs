@@ -98,6 +98,9 @@ pub struct System {
     pub(crate) stiffness: Vec<Block>,
     pub(crate) damping: Vec<Block>,
     pub(crate) sag_force: Vec<Block>,
+    /// RK4's step in closed form for these modes at `time_step` (set with
+    /// it, by [`System::apply`]).
+    pub(crate) propagator: crate::integrator::propagator::Propagator,
     /// Where each pantograph's states start, and (last) the state's length.
     offsets: Vec<usize>,
     /// The number of states of every pantograph when they all have the
@@ -220,6 +223,7 @@ impl System {
             stiffness: blocks(&stiffness),
             damping: blocks(&damping),
             sag_force: blocks(&sag_force),
+            propagator: Default::default(),
             modes,
             pantographs,
             speed: run.speed(),
@@ -244,6 +248,14 @@ impl System {
         self.speed = run.speed();
         self.duration = run.duration();
         self.time_step = run.time_step();
+        if self.propagator.h != self.time_step || self.propagator.blocks.is_empty() {
+            self.propagator = crate::integrator::propagator::Propagator::new(
+                &self.stiffness,
+                &self.damping,
+                &self.sag_force,
+                self.time_step,
+            );
+        }
         self.window = run.window();
         self.steps = checked.steps;
         self.statistics = checked.statistics;

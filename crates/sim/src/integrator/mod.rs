@@ -12,8 +12,13 @@
 //! without slack droppers every stage's wire displacement is a combination
 //! of eleven dot products per pantograph taken at the step's start, so the
 //! pantographs' four stages are solved first and then **one** pass over the
-//! modes (four at a time, in [`Block`]s) forms the stage accelerations, the
-//! update and the next step's dot products (`integrator/onepass.rs`). Slack droppers,
+//! modes (four at a time, in [`Block`]s) forms the update and the next
+//! step's dot products (`integrator/onepass.rs`). The update there is RK4
+//! in closed form (`integrator/propagator.rs`): for a linear oscillator
+//! one RK4 step is a fixed linear map of the step's start and of the four
+//! stages' forcings, whose thirteen coefficients per mode are computed
+//! once per time step, so a mode takes 15 multiply–adds with no chain of
+//! dependent stages, against 25 in a chain of four. Slack droppers,
 //! three or more pantographs and steps off the run's grid take the
 //! stage-by-stage passes instead (`integrator/stages.rs`): one pass per stage, which
 //! evaluates the stage's modal accelerations, adds them into the update,
@@ -52,12 +57,16 @@
 //! before the run or a chunk at a time as it proceeds ([`crate::path`]). A
 //! step called off the run's time grid evaluates them where it is.
 //!
-//! The arithmetic is textbook RK4 on [`System::derivatives`], rearranged:
-//! the update accumulates `y + h/6·k1 + h/3·k2 + h/3·k3 + h/6·k4` stage by
-//! stage (so no k is kept), and every multiply–add is fused where the
-//! processor has FMA ([`crate::arith`]). It agrees with textbook RK4 to
-//! rounding: the test `fused_steps_match_textbook_rk4` checks 1e-10 of each
-//! state's scale over 3000 steps, in every branch of the step.
+//! The arithmetic is RK4 on [`System::derivatives`], rearranged: the
+//! stage-by-stage passes accumulate `y + h/6·k1 + h/3·k2 + h/3·k3 + h/6·k4`
+//! stage by stage (so no k is kept), the one pass takes the modes' step in
+//! closed form, and every multiply–add is fused where the processor has
+//! FMA ([`crate::arith`]). Both agree with textbook RK4 to rounding: the
+//! test `fused_steps_match_textbook_rk4` checks 1e-10 of each state's
+//! scale over 3000 steps, in every branch of the step; with the closed
+//! form the thesis systems' histories lie within 1e-12 to 2e-10 of their
+//! scale of the recorded golden digest (`tests/golden.rs`, which holds them
+//! to 1e-9).
 //!
 //! Discrete events are handled at step boundaries: the head–frame stops
 //! engage and release there ([`crate::pantograph::Pantograph::update_stops`]);
@@ -78,6 +87,7 @@ mod onepass;
 
 pub(crate) use lean::{Lean, LeanStep};
 mod points;
+pub(crate) mod propagator;
 mod stages;
 
 use onepass::{modal_view, reduce_one, update_one};

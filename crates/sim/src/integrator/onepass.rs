@@ -27,6 +27,7 @@
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
 
+use super::propagator::{Coefficients, C};
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::lanes::{Lanes, Real, WIDTH};
@@ -329,6 +330,8 @@ fn free<F: MulAdd>(q: Block, k: Block, c: Block, z: Block, zd: Block) -> Block {
 /// The modes' data one pass reads: per block ω², 2ζω and the sag force,
 /// and each pantograph's shapes (exactly `nb` blocks) at the points used.
 pub(crate) struct Modal<'a, const NP: usize> {
+    /// RK4's step in closed form, block by block.
+    pub(crate) p: &'a [Coefficients],
     pub(crate) k: &'a [Block],
     pub(crate) c: &'a [Block],
     pub(crate) q: &'a [Block],
@@ -383,7 +386,7 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         &m.c[..nb],
         &m.q[..nb],
     );
-    let (h2, h6, hh6) = (0.5 * h, h / 6.0, h * h / 6.0);
+    let _ = h;
     let f: [[f64; NP]; 4] = std::array::from_fn(|s| std::array::from_fn(|p| f[s][p]));
     let mut sums = Sums::<NP>::new();
     let (nm, ne) = match next {
@@ -396,31 +399,7 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         let p1: [Block; NP] = std::array::from_fn(|p| m.p1[p][b]);
         let pm: [Block; NP] = std::array::from_fn(|p| m.pm[p][b]);
         let pe: [Block; NP] = std::array::from_fn(|p| m.pe[p][b]);
-        let mut a1 = free::<F>(qb, kb, cb, zb, zdb);
-        for p in 0..NP {
-            a1 = F::scale_add(f[0][p], p1[p], a1);
-        }
-        let z2 = F::scale_add(h2, zdb, zb);
-        let zd2 = F::scale_add(h2, a1, zdb);
-        let mut a2 = free::<F>(qb, kb, cb, z2, zd2);
-        for p in 0..NP {
-            a2 = F::scale_add(f[1][p], pm[p], a2);
-        }
-        let z3 = F::scale_add(h2, zd2, zb);
-        let zd3 = F::scale_add(h2, a2, zdb);
-        let mut a3 = free::<F>(qb, kb, cb, z3, zd3);
-        for p in 0..NP {
-            a3 = F::scale_add(f[2][p], pm[p], a3);
-        }
-        let z4 = F::scale_add(h, zd3, zb);
-        let zd4 = F::scale_add(h, a3, zdb);
-        let mut a4 = free::<F>(qb, kb, cb, z4, zd4);
-        for p in 0..NP {
-            a4 = F::scale_add(f[3][p], pe[p], a4);
-        }
-        let s123 = add(add(a1, a2), a3);
-        let zn = F::scale_add(hh6, s123, F::scale_add(h, zdb, zb));
-        let zdn = F::scale_add(h6, add(a4, add(s123, add(a2, a3))), zdb);
+        let (zn, zdn) = closed_form::<F, NP>(&m.p[b], zb, zdb, &f, [&p1, &pm, &pm, &pe]);
         z[b] = zn;
         zd[b] = zdn;
         if with_next {
@@ -433,9 +412,41 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
     with_next.then(|| sums.finish())
 }
 
+/// One block's RK4 step in closed form (`super::propagator`): the new
+/// (z, ż) from the block's coefficients `co`, its (z, ż) and the stage
+/// forces `f` (stage s, pantograph p) on the stages' shapes `shapes[s][p]`.
+/// Each stage's forcing is its pantographs' forces on their shapes,
+/// pantograph 0 first; the terms are added from the sag load's up, in the
+/// order of [`C`]. The AVX2 forms (`avx2::closed_form`) take the same
+/// operations in the same order.
 #[inline(always)]
-fn add(a: Block, b: Block) -> Block {
-    std::array::from_fn(|l| a[l] + b[l])
+fn closed_form<F: MulAdd, const NP: usize>(
+    co: &Coefficients,
+    z: Block,
+    zd: Block,
+    f: &[[f64; NP]; 4],
+    shapes: [&[Block; NP]; 4],
+) -> (Block, Block) {
+    let u: [Block; 4] = std::array::from_fn(|s| {
+        let mut u: Block = std::array::from_fn(|l| f[s][0] * shapes[s][0][l]);
+        for p in 1..NP {
+            u = F::scale_add(f[s][p], shapes[s][p], u);
+        }
+        u
+    });
+    let ma = F::mul_add_block;
+    let zn = ma(co[C::R11], z, co[C::QZ]);
+    let zn = ma(co[C::R12], zd, zn);
+    let zn = ma(co[C::W1Z], u[0], zn);
+    let zn = ma(co[C::W2Z], u[1], zn);
+    let zn = ma(co[C::W3Z], u[2], zn);
+    let zdn = ma(co[C::R21], z, co[C::QZD]);
+    let zdn = ma(co[C::R22], zd, zdn);
+    let zdn = ma(co[C::W1ZD], u[0], zdn);
+    let zdn = ma(co[C::W2ZD], u[1], zdn);
+    let zdn = ma(co[C::W3ZD], u[2], zdn);
+    let zdn = ma(co[C::W4ZD], u[3], zdn);
+    (zn, zdn)
 }
 
 /// [`update`] for two pantographs (its AVX2 form where `F` is fused, which
@@ -531,6 +542,7 @@ pub(super) fn modal_view<'a, const NP: usize>(
     points: [usize; 3],
 ) -> Modal<'a, NP> {
     Modal {
+        p: &sys.propagator.blocks[..nb],
         k: &sys.stiffness[..nb],
         c: &sys.damping[..nb],
         q: &sys.sag_force[..nb],

@@ -27,7 +27,7 @@ use std::arch::x86_64::*;
 use super::{along, rk4_update, Lean, LeanStep};
 use crate::catenary::basis::{Block, LANES};
 use crate::contact::{compression_of, contact_force_of};
-use crate::integrator::onepass::avx2::{free, rk4_values, Steps, Sums};
+use crate::integrator::onepass::avx2::{free, rk4_values, Sums};
 use crate::integrator::onepass::{Reduction, WireSums};
 use crate::lanes::{Lanes, Real, WIDTH};
 use crate::pantograph::dynamics::TwoMassLaw;
@@ -299,6 +299,7 @@ impl Lean {
         let nb = self.nb;
         let view = |i: usize| &pts[i * self.stride..][..nb];
         let (p1, pm, pe, nm, ne) = (view(0), view(1), view(2), view(3), view(4));
+        let co = &sys.propagator.blocks[..nb];
         let (kk, cc, qq) = (
             &sys.stiffness[..nb],
             &sys.damping[..nb],
@@ -307,7 +308,6 @@ impl Lean {
         let (z, zd) = (&mut b.z[..nb * LANES], &mut b.zd[..nb * LANES]);
         // SAFETY (all the intrinsics): as this function's.
         unsafe {
-            let steps = Steps::new(sys.time_step);
             let fv = [
                 [f[0][0].m256()],
                 [f[1][0].m256()],
@@ -317,10 +317,12 @@ impl Lean {
             for blk in 0..nb {
                 for l in 0..LANES {
                     let i = blk * LANES + l;
-                    let (kb, cb, qb) = (bc(&kk[blk], l), bc(&cc[blk], l), bc(&qq[blk], l));
+                    let mut c = [_mm256_setzero_pd(); 13];
+                    for (j, cj) in c.iter_mut().enumerate() {
+                        *cj = bc(&co[blk][j], l);
+                    }
                     let shapes = [[bc(&p1[blk], l)], [bc(&pm[blk], l)], [bc(&pe[blk], l)]];
-                    let state = [z[i].m256(), zd[i].m256(), kb, cb, qb];
-                    let (zn, zdn) = rk4_values::<1>(&steps, &fv, shapes, state);
+                    let (zn, zdn) = rk4_values::<1>(&c, &fv, shapes, [z[i].m256(), zd[i].m256()]);
                     z[i] = Lanes::from_m256(zn);
                     zd[i] = Lanes::from_m256(zdn);
                 }

@@ -10,6 +10,7 @@ use std::arch::x86_64::*;
 
 use super::{Modal, Reduction};
 use crate::catenary::basis::{Block, LANES};
+use crate::integrator::propagator::{Coefficients, C};
 
 #[inline(always)]
 pub(super) unsafe fn ld(b: &Block) -> __m256d {
@@ -121,23 +122,6 @@ impl Sums {
     }
 }
 
-/// The step's multiples of h in registers: h/2, h, h/6, h²/6.
-pub(crate) struct Steps([__m256d; 4]);
-
-impl Steps {
-    /// # Safety
-    /// The processor must have AVX.
-    #[inline(always)]
-    pub(crate) unsafe fn new(h: f64) -> Self {
-        Steps([
-            _mm256_set1_pd(0.5 * h),
-            _mm256_set1_pd(h),
-            _mm256_set1_pd(h / 6.0),
-            _mm256_set1_pd(h * h / 6.0),
-        ])
-    }
-}
-
 /// The stage forces of `NP` pantographs in registers: stage s,
 /// pantograph p at `[s][p]`.
 ///
@@ -156,65 +140,73 @@ pub(super) unsafe fn forces<const NP: usize>(f: &[[f64; 2]; 4]) -> [[__m256d; NP
     v
 }
 
-/// One block's RK4 update (the new z and ż) from its `[z, ż, k, c, q]`,
-/// with the stage forces `fv` of `NP` pantographs on their shapes at the
-/// step's start, middle and end (`shapes[0..3][p]`): each stage's
-/// acceleration is the free one plus each pantograph's force on its
-/// shape, pantograph 0 first, as in `super::update`.
+/// One block's RK4 step in closed form (the new z and ż) from its
+/// coefficients `co` and its z and ż, with the stage forces `fv` of `NP`
+/// pantographs on their shapes at the step's start, middle and end
+/// (`shapes[0..3][p]`): `super::closed_form`'s operations in its order.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(super) unsafe fn rk4_block<const NP: usize>(
-    steps: &Steps,
+    co: &Coefficients,
     fv: &[[__m256d; NP]; 4],
     shapes: [[__m256d; NP]; 3],
-    [z, zd, k, c, q]: [&Block; 5],
+    [z, zd]: [&Block; 2],
 ) -> (__m256d, __m256d) {
-    rk4_values(steps, fv, shapes, [ld(z), ld(zd), ld(k), ld(c), ld(q)])
+    // (A loop, not an array map: see [`forces`].)
+    let mut c = [_mm256_setzero_pd(); 13];
+    for j in 0..13 {
+        c[j] = ld(&co[j]);
+    }
+    rk4_values(&c, fv, shapes, [ld(z), ld(zd)])
 }
 
-/// [`rk4_block`] on values in registers: four modes of one run, or (the
-/// four-run step in lanes) one mode of four runs.
+/// [`rk4_block`] on values in registers (`c`: the coefficients in the
+/// order of [`C`]): four modes of one run, or (the four-run step in
+/// lanes) one mode of four runs.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn rk4_values<const NP: usize>(
-    Steps([h2, hh, h6, hh6]): &Steps,
+    c: &[__m256d; 13],
     fv: &[[__m256d; NP]; 4],
     shapes: [[__m256d; NP]; 3],
-    [zb, zdb, kb, cb, qb]: [__m256d; 5],
+    [z, zd]: [__m256d; 2],
 ) -> (__m256d, __m256d) {
-    let (h2, hh, h6, hh6) = (*h2, *hh, *h6, *hh6);
     let [v1, vm, ve] = shapes;
-    let a1 = forced(&fv[0], &v1, free(qb, kb, cb, zb, zdb));
-    let z2 = _mm256_fmadd_pd(h2, zdb, zb);
-    let zd2 = _mm256_fmadd_pd(h2, a1, zdb);
-    let a2 = forced(&fv[1], &vm, free(qb, kb, cb, z2, zd2));
-    let z3 = _mm256_fmadd_pd(h2, zd2, zb);
-    let zd3 = _mm256_fmadd_pd(h2, a2, zdb);
-    let a3 = forced(&fv[2], &vm, free(qb, kb, cb, z3, zd3));
-    let z4 = _mm256_fmadd_pd(hh, zd3, zb);
-    let zd4 = _mm256_fmadd_pd(hh, a3, zdb);
-    let a4 = forced(&fv[3], &ve, free(qb, kb, cb, z4, zd4));
-    let s123 = _mm256_add_pd(_mm256_add_pd(a1, a2), a3);
-    let zn = _mm256_fmadd_pd(hh6, s123, _mm256_fmadd_pd(hh, zdb, zb));
-    let w = _mm256_add_pd(a4, _mm256_add_pd(s123, _mm256_add_pd(a2, a3)));
-    (zn, _mm256_fmadd_pd(h6, w, zdb))
+    let u1 = forcing(&fv[0], &v1);
+    let u2 = forcing(&fv[1], &vm);
+    let u3 = forcing(&fv[2], &vm);
+    let u4 = forcing(&fv[3], &ve);
+    let zn = _mm256_fmadd_pd(c[C::R11], z, c[C::QZ]);
+    let zn = _mm256_fmadd_pd(c[C::R12], zd, zn);
+    let zn = _mm256_fmadd_pd(c[C::W1Z], u1, zn);
+    let zn = _mm256_fmadd_pd(c[C::W2Z], u2, zn);
+    let zn = _mm256_fmadd_pd(c[C::W3Z], u3, zn);
+    let zdn = _mm256_fmadd_pd(c[C::R21], z, c[C::QZD]);
+    let zdn = _mm256_fmadd_pd(c[C::R22], zd, zdn);
+    let zdn = _mm256_fmadd_pd(c[C::W1ZD], u1, zdn);
+    let zdn = _mm256_fmadd_pd(c[C::W2ZD], u2, zdn);
+    let zdn = _mm256_fmadd_pd(c[C::W3ZD], u3, zdn);
+    let zdn = _mm256_fmadd_pd(c[C::W4ZD], u4, zdn);
+    (zn, zdn)
 }
 
-/// `a` plus each pantograph's force `f[p]` on its shape `v[p]`, pantograph
-/// 0 first (a function, not a closure: see [`forces`]).
+/// A stage's forcing: each pantograph's force `f[p]` on its shape `v[p]`,
+/// pantograph 0's product first (a function, not a closure: see
+/// [`forces`]).
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn forced<const NP: usize>(f: &[__m256d; NP], v: &[__m256d; NP], mut a: __m256d) -> __m256d {
-    for p in 0..NP {
-        a = _mm256_fmadd_pd(f[p], v[p], a);
+unsafe fn forcing<const NP: usize>(f: &[__m256d; NP], v: &[__m256d; NP]) -> __m256d {
+    let mut u = _mm256_mul_pd(f[0], v[0]);
+    for p in 1..NP {
+        u = _mm256_fmadd_pd(f[p], v[p], u);
     }
-    a
+    u
 }
 
 /// q − k z − c ż.
@@ -278,13 +270,13 @@ pub(crate) unsafe fn update(
         Some((a, b)) => (&a[0][..nb], &b[0][..nb]),
         None => (pm, pe),
     };
-    let steps = Steps::new(h);
+    let _ = h;
     let fv = forces::<1>(f);
     for b in 0..nb {
         // SAFETY: b < nb of every slice.
         unsafe {
             let shapes = [[ld(&p1[b])], [ld(&pm[b])], [ld(&pe[b])]];
-            let (zn, zdn) = rk4_block(&steps, &fv, shapes, [&z[b], &zd[b], &k[b], &c[b], &q[b]]);
+            let (zn, zdn) = rk4_block(&m.p[b], &fv, shapes, [&z[b], &zd[b]]);
             _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
             _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
         }

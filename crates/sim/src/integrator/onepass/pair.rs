@@ -11,7 +11,7 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{eight_sums, forces, lanes, ld, rk4_block, Steps};
+use super::avx2::{eight_sums, forces, lanes, ld, rk4_block};
 use super::{Modal, NextShapes, Reduction};
 use crate::catenary::basis::Block;
 
@@ -49,7 +49,7 @@ pub(in crate::integrator) unsafe fn update(
     let p1 = [&m.p1[0][..nb], &m.p1[1][..nb]];
     let pm = [&m.pm[0][..nb], &m.pm[1][..nb]];
     let pe = [&m.pe[0][..nb], &m.pe[1][..nb]];
-    let steps = Steps::new(h);
+    let _ = h;
     let fv = forces::<2>(f);
     for b in 0..nb {
         // SAFETY: b < nb of every slice.
@@ -59,7 +59,7 @@ pub(in crate::integrator) unsafe fn update(
                 [ld(&pm[0][b]), ld(&pm[1][b])],
                 [ld(&pe[0][b]), ld(&pe[1][b])],
             ];
-            let (zn, zdn) = rk4_block(&steps, &fv, shapes, [&z[b], &zd[b], &k[b], &c[b], &q[b]]);
+            let (zn, zdn) = rk4_block(&m.p[b], &fv, shapes, [&z[b], &zd[b]]);
             _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
             _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
         }
