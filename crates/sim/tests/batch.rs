@@ -116,9 +116,9 @@ fn groups_that_cannot_go_in_lanes_run_alone() {
     check("speeds", &specs, 0);
     // More modes than the lanes gain at.
     let mut fine = base.clone();
-    fine.catenary.sine_terms = 200;
+    fine.catenary.sine_terms = 520;
     let specs = variants(&fine, 4, |i, s| {
         s.pantographs[0].uplift_force = 80.0 + i as f64
     });
-    check("M = 200", &specs, 0);
+    check("M = 520", &specs, 0);
 }

@@ -35,7 +35,7 @@ pub fn groups_in_lanes() -> usize {
 /// in lanes where they can be and gain by it (on x86-64 with AVX2 and
 /// FMA): one plain passive two-mass pantograph each, with the same start,
 /// on the same catenary modes (systems built with [`System::with_modes`]
-/// from one [`crate::Modes`]), at most 128 of them, at the same speed,
+/// from one [`crate::Modes`]), at most 512 of them, at the same speed,
 /// time step and duration, and nothing recorded but the metrics; one by
 /// one otherwise.
 pub fn simulate_batch(systems: &[&System], opts: &RunOptions) -> Vec<Result<RunReport, SimError>> {

@@ -35,12 +35,15 @@ use crate::pantograph::Stop;
 use crate::system::System;
 
 /// The most modes at which runs go in lanes. Where the pass over the
-/// modes is most of a step, the lanes gain nothing: measured on an AMD
-/// EPYC (Zen 3; the baseline, time per run, four runs at once against
-/// one alone) 0.21 against 0.34 ms at M = 20, 0.47 against 0.57 ms at
-/// M = 60, 0.73 against 0.77 ms at M = 100 and 3.2 against 2.7 ms at
-/// M = 400.
-pub(crate) const MAX_LANE_MODES: usize = 128;
+/// modes is nearly all of a step, the lanes gain nothing: measured on an
+/// AMD EPYC (Zen 3; the baseline, time per run, four runs at once against
+/// one alone, the modes' step in closed form) 0.15 against 0.30 ms at
+/// M = 20, 0.35 against 0.48 ms at M = 60, 0.55 against 0.74 ms at
+/// M = 100, 2.6 against 3.2 ms at M = 400, 3.2–3.3 against 4.1–4.2 ms
+/// at M = 512 and 6.8 against 6.6 ms at M = 800. (With the stages'
+/// RK4 on the modes, before the closed form, the lanes lost from about
+/// M = 100 on: 3.2 against 2.7 ms at M = 400.)
+pub(crate) const MAX_LANE_MODES: usize = 512;
 
 /// The state of [`WIDTH`] runs between two lean steps, lane by lane.
 pub(crate) struct LaneBatch {
