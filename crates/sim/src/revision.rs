@@ -25,7 +25,7 @@ pub const MODEL_REVISION: u32 = 4;
 /// (K_sf / B_sf)·Δy instead of K_sf·Δy / B_sf (last-bit changes; issue
 /// 15); its digest also covers the ideal, active and three-mass systems.
 /// Revision 4: RK4's step on the modes in closed form
-/// ([`crate::integrator::propagator`]: the same method, rounding-level
+/// (`integrator/propagator.rs`: the same method, rounding-level
 /// changes; issue 15).
 pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (1, 0xbb43_c968_9f66_7859),

@@ -36,7 +36,7 @@ impl LowPass {
     ///
     /// Every system checks its statistics' settings when it is built, and a
     /// search builds one per candidate with the same cut-off and time step:
-    /// the last few designs are kept ([`DESIGNS_KEPT`]) and handed out again
+    /// the last 16 designs are kept and handed out again
     /// (the same sections: the design is a function of the two numbers).
     pub fn new(cutoff_hz: f64, time_step: f64) -> Self {
         use std::sync::Mutex;
