@@ -330,8 +330,10 @@ fn free<F: MulAdd>(q: Block, k: Block, c: Block, z: Block, zd: Block) -> Block {
 /// The modes' data one pass reads: per block ω², 2ζω and the sag force,
 /// and each pantograph's shapes (exactly `nb` blocks) at the points used.
 pub(crate) struct Modal<'a, const NP: usize> {
-    /// RK4's step in closed form, block by block.
+    /// RK4's step in closed form, block by block, for the step `h` (s):
+    /// the one pass takes steps of that length only.
     pub(crate) p: &'a [Coefficients],
+    pub(crate) h: f64,
     pub(crate) k: &'a [Block],
     pub(crate) c: &'a [Block],
     pub(crate) q: &'a [Block],
@@ -386,7 +388,7 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         &m.c[..nb],
         &m.q[..nb],
     );
-    let _ = h;
+    debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
     let f: [[f64; NP]; 4] = std::array::from_fn(|s| std::array::from_fn(|p| f[s][p]));
     let mut sums = Sums::<NP>::new();
     let (nm, ne) = match next {
@@ -543,6 +545,7 @@ pub(super) fn modal_view<'a, const NP: usize>(
 ) -> Modal<'a, NP> {
     Modal {
         p: &sys.propagator.blocks[..nb],
+        h: sys.propagator.h,
         k: &sys.stiffness[..nb],
         c: &sys.damping[..nb],
         q: &sys.sag_force[..nb],

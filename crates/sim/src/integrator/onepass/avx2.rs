@@ -270,7 +270,7 @@ pub(crate) unsafe fn update(
         Some((a, b)) => (&a[0][..nb], &b[0][..nb]),
         None => (pm, pe),
     };
-    let _ = h;
+    debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
     let fv = forces::<1>(f);
     for b in 0..nb {
         // SAFETY: b < nb of every slice.

@@ -49,7 +49,7 @@ pub(in crate::integrator) unsafe fn update(
     let p1 = [&m.p1[0][..nb], &m.p1[1][..nb]];
     let pm = [&m.pm[0][..nb], &m.pm[1][..nb]];
     let pe = [&m.pe[0][..nb], &m.pe[1][..nb]];
-    let _ = h;
+    debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
     let fv = forces::<2>(f);
     for b in 0..nb {
         // SAFETY: b < nb of every slice.
