@@ -334,6 +334,9 @@ pub(crate) struct Modal<'a, const NP: usize> {
     /// the one pass takes steps of that length only.
     pub(crate) p: &'a [Coefficients],
     pub(crate) h: f64,
+    /// The two coefficients the same for every mode (`Propagator::w3z`, `w4zd`).
+    pub(crate) w3z: f64,
+    pub(crate) w4zd: f64,
     pub(crate) k: &'a [Block],
     pub(crate) c: &'a [Block],
     pub(crate) q: &'a [Block],
@@ -401,7 +404,8 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         let p1: [Block; NP] = std::array::from_fn(|p| m.p1[p][b]);
         let pm: [Block; NP] = std::array::from_fn(|p| m.pm[p][b]);
         let pe: [Block; NP] = std::array::from_fn(|p| m.pe[p][b]);
-        let (zn, zdn) = closed_form::<F, NP>(&m.p[b], zb, zdb, &f, [&p1, &pm, &pm, &pe]);
+        let co = (&m.p[b], m.w3z, m.w4zd);
+        let (zn, zdn) = closed_form::<F, NP>(co, zb, zdb, &f, [&p1, &pm, &pm, &pe]);
         z[b] = zn;
         zd[b] = zdn;
         if with_next {
@@ -415,7 +419,8 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
 }
 
 /// One block's RK4 step in closed form (`super::propagator`): the new
-/// (z, ż) from the block's coefficients `co`, its (z, ż) and the stage
+/// (z, ż) from the block's coefficients `co` with the two every mode
+/// shares, its (z, ż) and the stage
 /// forces `f` (stage s, pantograph p) on the stages' shapes `shapes[s][p]`.
 /// Each stage's forcing is its pantographs' forces on their shapes,
 /// pantograph 0 first; the terms are added from the sag load's up, in the
@@ -423,7 +428,7 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
 /// operations in the same order.
 #[inline(always)]
 fn closed_form<F: MulAdd, const NP: usize>(
-    co: &Coefficients,
+    (co, w3z, w4zd): (&Coefficients, f64, f64),
     z: Block,
     zd: Block,
     f: &[[f64; NP]; 4],
@@ -441,13 +446,13 @@ fn closed_form<F: MulAdd, const NP: usize>(
     let zn = ma(co[C::R12], zd, zn);
     let zn = ma(co[C::W1Z], u[0], zn);
     let zn = ma(co[C::W2Z], u[1], zn);
-    let zn = ma(co[C::W3Z], u[2], zn);
+    let zn = F::scale_add(w3z, u[2], zn);
     let zdn = ma(co[C::R21], z, co[C::QZD]);
     let zdn = ma(co[C::R22], zd, zdn);
     let zdn = ma(co[C::W1ZD], u[0], zdn);
     let zdn = ma(co[C::W2ZD], u[1], zdn);
     let zdn = ma(co[C::W3ZD], u[2], zdn);
-    let zdn = ma(co[C::W4ZD], u[3], zdn);
+    let zdn = F::scale_add(w4zd, u[3], zdn);
     (zn, zdn)
 }
 
@@ -546,6 +551,8 @@ pub(super) fn modal_view<'a, const NP: usize>(
     Modal {
         p: &sys.propagator.blocks[..nb],
         h: sys.propagator.h,
+        w3z: sys.propagator.w3z,
+        w4zd: sys.propagator.w4zd,
         k: &sys.stiffness[..nb],
         c: &sys.damping[..nb],
         q: &sys.sag_force[..nb],

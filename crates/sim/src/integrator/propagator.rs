@@ -10,7 +10,10 @@
 //! W_3 = h/6 (2I + Z), W_4 = h/6 I (expand k_1..k_4 of the stages in the
 //! forcings). It is the same method as the stage-by-stage RK4, so the two
 //! agree to rounding; per mode and step it takes 15 multiply–adds where
-//! the stages take 25, and no chain of dependent stages.
+//! the stages take 25, and no chain of dependent stages. Two of the
+//! coefficients are the same for every mode (W_3 e₂'s and W_4 e₂'s first
+//! entries h²/6 and 0, W_4 e₂'s second h/6), so a mode's table holds
+//! eleven.
 //!
 //! [`Propagator`] holds the per-mode coefficients of one time step, in
 //! blocks of [`LANES`] modes, for the one-pass steps (`super::onepass`, its
@@ -21,11 +24,12 @@ use crate::catenary::basis::{Block, LANES};
 
 /// The coefficients of one block of modes, `[j][l]`: coefficient j
 /// ([`C`]) of the block's mode l.
-pub(crate) type Coefficients = [Block; 13];
+pub(crate) type Coefficients = [Block; 11];
 
 /// Where each coefficient sits in [`Coefficients`]: R's four entries, the
 /// sag load's terms in z and ż, and W_s e₂'s entries (`W1Z`: stage 1's in
-/// z; stage 4's in z is 0).
+/// z) but those the same for every mode ([`Propagator::w3z`],
+/// [`Propagator::w4zd`]; stage 4's in z is 0).
 pub(crate) struct C;
 
 impl C {
@@ -37,11 +41,17 @@ impl C {
     pub(crate) const QZD: usize = 5;
     pub(crate) const W1Z: usize = 6;
     pub(crate) const W2Z: usize = 7;
-    pub(crate) const W3Z: usize = 8;
-    pub(crate) const W1ZD: usize = 9;
-    pub(crate) const W2ZD: usize = 10;
-    pub(crate) const W3ZD: usize = 11;
-    pub(crate) const W4ZD: usize = 12;
+    pub(crate) const W1ZD: usize = 8;
+    pub(crate) const W2ZD: usize = 9;
+    pub(crate) const W3ZD: usize = 10;
+}
+
+/// One mode's coefficients: its table ([`C`]) and the two that are the
+/// same for every mode.
+pub(crate) struct ModeCoefficients {
+    pub(crate) table: [f64; 11],
+    pub(crate) w3z: f64,
+    pub(crate) w4zd: f64,
 }
 
 /// A 2 × 2 matrix, row by row.
@@ -70,10 +80,9 @@ fn series(powers: &[M2; 5], c: [f64; 5]) -> M2 {
     out
 }
 
-/// One mode's coefficients (in the order of [`C`]) for stiffness `k` (ω²,
-/// 1/s²), damping `c` (2ζω or Rayleigh's, 1/s), sag load `q` (ω² z_sag,
-/// m/s²) and step `h` (s).
-pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> [f64; 13] {
+/// One mode's coefficients for stiffness `k` (ω², 1/s²), damping `c` (2ζω
+/// or Rayleigh's, 1/s), sag load `q` (ω² z_sag, m/s²) and step `h` (s).
+pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> ModeCoefficients {
     let z: M2 = [[0.0, h], [-k * h, -c * h]];
     let z2 = mul(&z, &z);
     let z3 = mul(&z2, &z);
@@ -90,7 +99,7 @@ pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> [f64; 13] {
     // The forcings enter ż only: each W_s's second column.
     let wz: f64 = w.iter().map(|m| m[0][1]).sum();
     let wzd: f64 = w.iter().map(|m| m[1][1]).sum();
-    let mut out = [0.0; 13];
+    let mut out = [0.0; 11];
     out[C::R11] = r[0][0];
     out[C::R12] = r[0][1];
     out[C::R21] = r[1][0];
@@ -99,12 +108,22 @@ pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> [f64; 13] {
     out[C::QZD] = wzd * q;
     out[C::W1Z] = w[0][0][1];
     out[C::W2Z] = w[1][0][1];
-    out[C::W3Z] = w[2][0][1];
     out[C::W1ZD] = w[0][1][1];
     out[C::W2ZD] = w[1][1][1];
     out[C::W3ZD] = w[2][1][1];
-    out[C::W4ZD] = w[3][1][1];
-    out
+    ModeCoefficients {
+        table: out,
+        w3z: w[2][0][1],
+        w4zd: w[3][1][1],
+    }
+}
+
+/// The coefficients the same for every mode at step `h` (s): W_3 e₂'s
+/// first entry h/6 · h and W_4 e₂'s second h/6, as [`mode`] computes them
+/// (the test `the_common_coefficients_are_every_modes`).
+pub(crate) fn common(h: f64) -> (f64, f64) {
+    let h6 = h / 6.0;
+    (h6 * h, h6)
 }
 
 /// The coefficients of every mode for one time step, block by block (the
@@ -114,6 +133,10 @@ pub(crate) struct Propagator {
     pub(crate) blocks: Vec<Coefficients>,
     /// The time step they are for, s.
     pub(crate) h: f64,
+    /// W_3 e₂'s first entry, the same for every mode ([`common`]).
+    pub(crate) w3z: f64,
+    /// W_4 e₂'s second entry, the same for every mode ([`common`]).
+    pub(crate) w4zd: f64,
 }
 
 impl Propagator {
@@ -122,20 +145,27 @@ impl Propagator {
     pub(crate) fn new(k: &[Block], c: &[Block], q: &[Block], h: f64) -> Self {
         let blocks = (0..k.len())
             .map(|b| {
-                let mut out = [[0.0; LANES]; 13];
+                let mut out = [[0.0; LANES]; 11];
                 for l in 0..LANES {
                     if k[b][l] == 0.0 && c[b][l] == 0.0 && q[b][l] == 0.0 {
                         continue;
                     }
                     let m = mode(k[b][l], c[b][l], q[b][l], h);
-                    for (j, v) in m.into_iter().enumerate() {
+                    debug_assert_eq!((m.w3z, m.w4zd), common(h));
+                    for (j, v) in m.table.into_iter().enumerate() {
                         out[j][l] = v;
                     }
                 }
                 out
             })
             .collect();
-        Propagator { blocks, h }
+        let (w3z, w4zd) = common(h);
+        Propagator {
+            blocks,
+            h,
+            w3z,
+            w4zd,
+        }
     }
 }
 
@@ -164,6 +194,18 @@ mod tests {
     }
 
     #[test]
+    fn the_common_coefficients_are_every_modes() {
+        for h in [1e-4, 1e-3, 2.5e-3, 0.01] {
+            for w in [0.5, 10.0, 300.0, 2000.0] {
+                for zeta in [0.0, 0.05, 0.9, 1.5] {
+                    let m = mode(w * w, 2.0 * zeta * w, 0.3 * w * w, h);
+                    assert_eq!((m.w3z, m.w4zd), common(h), "h {h}, ω {w}, ζ {zeta}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn the_closed_form_is_the_stages_to_rounding() {
         for (w, zeta) in [
             (1.0, 0.0),
@@ -173,21 +215,22 @@ mod tests {
             (0.01, 1.5),
         ] {
             let (k, c, q, h) = (w * w, 2.0 * zeta * w, 0.3 * w * w, 1e-3);
-            let m = mode(k, c, q, h);
+            let mc = mode(k, c, q, h);
+            let m = mc.table;
             let (z, zd, g) = (0.02, -0.7, [1.5, -2.0, 0.25, 3.0]);
             let zn = m[C::QZ]
                 + m[C::R11] * z
                 + m[C::R12] * zd
                 + m[C::W1Z] * g[0]
                 + m[C::W2Z] * g[1]
-                + m[C::W3Z] * g[2];
+                + mc.w3z * g[2];
             let zdn = m[C::QZD]
                 + m[C::R21] * z
                 + m[C::R22] * zd
                 + m[C::W1ZD] * g[0]
                 + m[C::W2ZD] * g[1]
                 + m[C::W3ZD] * g[2]
-                + m[C::W4ZD] * g[3];
+                + mc.w4zd * g[3];
             let (ez, ezd) = stages(k, c, q, h, (z, zd), g);
             let scale = 1.0 + w * h;
             approx::assert_relative_eq!(zn, ez, max_relative = 1e-13 * scale, epsilon = 1e-15);

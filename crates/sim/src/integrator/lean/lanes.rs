@@ -303,6 +303,7 @@ impl Lean {
         let view = |i: usize| &pts[i * self.stride..][..nb];
         let (p1, pm, pe, nm, ne) = (view(0), view(1), view(2), view(3), view(4));
         let co = &sys.propagator.blocks[..nb];
+        let (w3z, w4zd) = (sys.propagator.w3z, sys.propagator.w4zd);
         let (kk, cc, qq) = (
             &sys.stiffness[..nb],
             &sys.damping[..nb],
@@ -317,15 +318,17 @@ impl Lean {
                 [f[2][0].m256()],
                 [f[3][0].m256()],
             ];
+            let common = [_mm256_set1_pd(w3z), _mm256_set1_pd(w4zd)];
             for blk in 0..nb {
                 for l in 0..LANES {
                     let i = blk * LANES + l;
-                    let mut c = [_mm256_setzero_pd(); 13];
+                    let mut c = [_mm256_setzero_pd(); 11];
                     for (j, cj) in c.iter_mut().enumerate() {
                         *cj = bc(&co[blk][j], l);
                     }
                     let shapes = [[bc(&p1[blk], l)], [bc(&pm[blk], l)], [bc(&pe[blk], l)]];
-                    let (zn, zdn) = rk4_values::<1>(&c, &fv, shapes, [z[i].m256(), zd[i].m256()]);
+                    let state = [z[i].m256(), zd[i].m256()];
+                    let (zn, zdn) = rk4_values::<1>(&c, &common, &fv, shapes, state);
                     z[i] = Lanes::from_m256(zn);
                     zd[i] = Lanes::from_m256(zdn);
                 }

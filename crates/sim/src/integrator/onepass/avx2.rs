@@ -150,16 +150,17 @@ pub(super) unsafe fn forces<const NP: usize>(f: &[[f64; 2]; 4]) -> [[__m256d; NP
 #[inline(always)]
 pub(super) unsafe fn rk4_block<const NP: usize>(
     co: &Coefficients,
+    common: &[__m256d; 2],
     fv: &[[__m256d; NP]; 4],
     shapes: [[__m256d; NP]; 3],
     [z, zd]: [&Block; 2],
 ) -> (__m256d, __m256d) {
     // (A loop, not an array map: see [`forces`].)
-    let mut c = [_mm256_setzero_pd(); 13];
-    for j in 0..13 {
+    let mut c = [_mm256_setzero_pd(); 11];
+    for j in 0..11 {
         c[j] = ld(&co[j]);
     }
-    rk4_values(&c, fv, shapes, [ld(z), ld(zd)])
+    rk4_values(&c, common, fv, shapes, [ld(z), ld(zd)])
 }
 
 /// [`rk4_block`] on values in registers (`c`: the coefficients in the
@@ -170,7 +171,8 @@ pub(super) unsafe fn rk4_block<const NP: usize>(
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn rk4_values<const NP: usize>(
-    c: &[__m256d; 13],
+    c: &[__m256d; 11],
+    [w3z, w4zd]: &[__m256d; 2],
     fv: &[[__m256d; NP]; 4],
     shapes: [[__m256d; NP]; 3],
     [z, zd]: [__m256d; 2],
@@ -184,13 +186,13 @@ pub(crate) unsafe fn rk4_values<const NP: usize>(
     let zn = _mm256_fmadd_pd(c[C::R12], zd, zn);
     let zn = _mm256_fmadd_pd(c[C::W1Z], u1, zn);
     let zn = _mm256_fmadd_pd(c[C::W2Z], u2, zn);
-    let zn = _mm256_fmadd_pd(c[C::W3Z], u3, zn);
+    let zn = _mm256_fmadd_pd(*w3z, u3, zn);
     let zdn = _mm256_fmadd_pd(c[C::R21], z, c[C::QZD]);
     let zdn = _mm256_fmadd_pd(c[C::R22], zd, zdn);
     let zdn = _mm256_fmadd_pd(c[C::W1ZD], u1, zdn);
     let zdn = _mm256_fmadd_pd(c[C::W2ZD], u2, zdn);
     let zdn = _mm256_fmadd_pd(c[C::W3ZD], u3, zdn);
-    let zdn = _mm256_fmadd_pd(c[C::W4ZD], u4, zdn);
+    let zdn = _mm256_fmadd_pd(*w4zd, u4, zdn);
     (zn, zdn)
 }
 
@@ -272,11 +274,12 @@ pub(crate) unsafe fn update(
     };
     debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
     let fv = forces::<1>(f);
+    let common = [_mm256_set1_pd(m.w3z), _mm256_set1_pd(m.w4zd)];
     for b in 0..nb {
         // SAFETY: b < nb of every slice.
         unsafe {
             let shapes = [[ld(&p1[b])], [ld(&pm[b])], [ld(&pe[b])]];
-            let (zn, zdn) = rk4_block(&m.p[b], &fv, shapes, [&z[b], &zd[b]]);
+            let (zn, zdn) = rk4_block(&m.p[b], &common, &fv, shapes, [&z[b], &zd[b]]);
             _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
             _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
         }
