@@ -18,11 +18,12 @@
 //!
 //! (φ1, φm, φe: the shapes at the step's start, middle and end). The
 //! pantographs' stages are solved with these, and then **one** pass over the
-//! modes forms the four stage accelerations and the update
-//! `z + h ż + h²/6 (a1 + a2 + a3)`, `ż + h/6 (a1 + 2(a2 + a3) + a4)`, and, in
-//! the same pass, the next step's dot products. It is textbook RK4 to
-//! rounding (the test `fused_steps_match_textbook_rk4`), with no scratch
-//! per mode.
+//! modes takes each mode's RK4 step in closed form from its start and the
+//! four stages' forcings G_s = Σ_p F_sp φ_sp (`super::propagator`: the
+//! update `z + h ż + h²/6 (a1 + a2 + a3)`, `ż + h/6 (a1 + 2(a2 + a3) + a4)`
+//! written as a fixed linear map), and, in the same pass, the next step's
+//! dot products. It is textbook RK4 to rounding (the test
+//! `fused_steps_match_textbook_rk4`), with no scratch per mode.
 
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
