@@ -248,7 +248,7 @@ impl System {
         self.speed = run.speed();
         self.duration = run.duration();
         self.time_step = run.time_step();
-        if self.propagator.h != self.time_step || self.propagator.blocks.is_empty() {
+        if self.propagator.h != self.time_step {
             self.propagator = crate::integrator::propagator::Propagator::new(
                 &self.stiffness,
                 &self.damping,

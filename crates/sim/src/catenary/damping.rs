@@ -73,7 +73,18 @@ pub fn modal_step_limit(omega: f64, zeta: f64) -> f64 {
         crate::system::rk4_step_limit(omega, zeta)
     } else {
         // The radius of RK4's region on the negative real axis (ζ = 1, ω = 1).
-        crate::system::rk4_step_limit(1.0, 1.0) / (omega * (zeta + (zeta * zeta - 1.0).sqrt()))
+        crate::system::rk4_step_limit(1.0, 1.0) / fastest_rate(omega, zeta)
+    }
+}
+
+/// The magnitude of the faster eigenvalue of a mode of natural frequency
+/// `omega` (rad/s) and damping ratio `zeta`, as [`modal_step_limit`] takes
+/// it: ω, or ω(ζ + √(ζ² − 1)) overdamped, 1/s.
+pub(crate) fn fastest_rate(omega: f64, zeta: f64) -> f64 {
+    if zeta < 1.0 {
+        omega
+    } else {
+        omega * (zeta + (zeta * zeta - 1.0).sqrt())
     }
 }
 

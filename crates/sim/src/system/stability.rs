@@ -102,7 +102,7 @@ fn pantograph_step_limit(p: &Pantograph, inv_mass: f64) -> (f64, bool, f64) {
     let a = on_the_wire(p, inv_mass);
     let Ok(eigenvalues) = crate::linear::eigenvalues(&a) else {
         // Every eigenvalue lies within the largest row sum of |A|.
-        let bound = a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+        let bound = row_sum_norm(&a);
         return (2.5 / bound, false, bound);
     };
     let largest = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
@@ -180,19 +180,9 @@ fn eigenvalue_bound(modes: &Modes, pantographs: &[Pantograph]) -> f64 {
         Some(r) => modes
             .omega
             .iter()
-            .map(|&w| {
-                let zeta = r.ratio(w);
-                if zeta < 1.0 {
-                    w
-                } else {
-                    w * (zeta + (zeta * zeta - 1.0).sqrt())
-                }
-            })
+            .map(|&w| crate::catenary::damping::fastest_rate(w, r.ratio(w)))
             .fold(0.0, f64::max),
     };
-    if pantographs.is_empty() {
-        return bound;
-    }
     let inv_mass = modes.max_inverse_mass();
     for p in pantographs {
         let mut a = on_the_wire(p, inv_mass);
@@ -200,14 +190,18 @@ fn eigenvalue_bound(modes: &Modes, pantographs: &[Pantograph]) -> f64 {
             return f64::INFINITY;
         }
         nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
-        let norm = a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+        let norm = row_sum_norm(&a);
+        if !norm.is_finite() {
+            return f64::INFINITY;
+        }
         bound = bound.max(norm);
     }
-    if bound.is_nan() {
-        f64::INFINITY
-    } else {
-        bound
-    }
+    bound
+}
+
+/// The largest row sum of |A| (a bound on every eigenvalue of A).
+fn row_sum_norm(a: &nalgebra::DMatrix<f64>) -> f64 {
+    a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max)
 }
 
 /// A system's stability limit: the largest stable step (s) and what sets
