@@ -89,14 +89,15 @@ impl PathKey {
 pub struct PathShapes {
     key: PathKey,
     data: Vec<Block>,
-    /// With one pantograph, each step's products of shapes alone (the
-    /// one-pass step's φm·φ1, φe·(cφ1), φe·φm: `integrator/onepass.rs`),
-    /// summed as the step's pass would sum them; empty otherwise.
-    cross: Vec<[f64; 3]>,
-    /// With two pantographs, each step's twelve products of shapes alone
+    /// With one pantograph, each step's products of shapes alone and with
+    /// the modes' sag terms (the one-pass step's φm·φ1, φe·(cφ1), φe·φm,
+    /// φm·s3, φe·s4: `integrator/onepass.rs`), summed as the step's pass
+    /// would sum them; empty otherwise.
+    cross: Vec<[f64; 5]>,
+    /// With two pantographs, each step's sixteen such products
     /// (`integrator::onepass::two_shape_products`, where the processor
     /// has FMA); empty otherwise.
-    cross_two: Vec<[f64; 12]>,
+    cross_two: Vec<[f64; 16]>,
 }
 
 impl PathShapes {
@@ -108,20 +109,20 @@ impl PathShapes {
 
     /// Step k's products of shapes alone (one pantograph; see `cross`).
     #[inline(always)]
-    pub(crate) fn cross(&self) -> &[[f64; 3]] {
+    pub(crate) fn cross(&self) -> &[[f64; 5]] {
         &self.cross
     }
 
     /// Step k's products of shapes alone (two pantographs; see `cross_two`).
     #[inline(always)]
-    pub(crate) fn cross_two(&self) -> &[[f64; 12]] {
+    pub(crate) fn cross_two(&self) -> &[[f64; 16]] {
         &self.cross_two
     }
 
     fn bytes(&self) -> usize {
         self.data.len() * std::mem::size_of::<Block>()
-            + self.cross.len() * std::mem::size_of::<[f64; 3]>()
-            + self.cross_two.len() * std::mem::size_of::<[f64; 12]>()
+            + self.cross.len() * std::mem::size_of::<[f64; 5]>()
+            + self.cross_two.len() * std::mem::size_of::<[f64; 16]>()
     }
 }
 
@@ -174,21 +175,23 @@ pub(crate) fn fill<F: MulAdd>(
     sys.modes.basis().eval_points::<F>(xs, sines, out);
 }
 
-/// Each step's products of one pantograph's shapes alone on the path
-/// `data` (see [`PathShapes`]): the sums of `onepass::Sums::add`, block
-/// by block in order, then the lanes as `onepass::Sums::finish` adds
-/// them, so the same bits as the step's own pass.
+/// Each step's products of one pantograph's shapes alone and with the
+/// sag terms on the path `data` (see [`PathShapes`]): the sums of
+/// `onepass::Sums::add`, block by block in order, then the lanes as
+/// `onepass::Sums::finish` adds them, so the same bits as the step's own
+/// pass.
 #[inline(always)]
-fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3]>) {
+fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 5]>) {
     let w = sys.modes.basis().width();
     let nb = crate::catenary::basis::blocks_for(sys.n_modes());
     let c = &sys.damping[..nb];
+    let sag = &sys.propagator.sag[..nb];
     #[cfg(target_arch = "x86_64")]
     if F::FUSED {
         for k in 0..sys.steps {
             let at = |i: usize| &data[(2 * k + i) * w..][..nb];
             // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-            out.push(unsafe { crate::integrator::one_shape_products(c, at(0), at(1), at(2)) });
+            out.push(unsafe { crate::integrator::one_shape_products(c, sag, at(0), at(1), at(2)) });
         }
         return;
     }
@@ -196,12 +199,14 @@ fn cross_products<F: MulAdd>(sys: &System, data: &[Block], out: &mut Vec<[f64; 3
     for k in 0..sys.steps {
         let at = |i: usize| &data[(2 * k + i) * w..][..nb];
         let (p1, pm, pe) = (at(0), at(1), at(2));
-        let mut s = [[0.0; LANES]; 3];
+        let mut s = [[0.0; LANES]; 5];
         for b in 0..nb {
             let cp1: Block = std::array::from_fn(|l| c[b][l] * p1[b][l]);
             s[0] = F::mul_add_block(pm[b], p1[b], s[0]);
             s[1] = F::mul_add_block(pe[b], cp1, s[1]);
             s[2] = F::mul_add_block(pe[b], pm[b], s[2]);
+            s[3] = F::mul_add_block(pm[b], sag[b][0], s[3]);
+            s[4] = F::mul_add_block(pe[b], sag[b][1], s[4]);
         }
         out.push(s.map(lanes));
     }
@@ -214,8 +219,8 @@ unsafe fn fill_fused(
     xs: &mut [f64],
     sines: &mut [f64],
     out: &mut [Block],
-    cross: &mut Vec<[f64; 3]>,
-    cross_two: &mut Vec<[f64; 12]>,
+    cross: &mut Vec<[f64; 5]>,
+    cross_two: &mut Vec<[f64; 16]>,
 ) {
     fill::<crate::arith::Fused>(sys, 0, count, xs, sines, out);
     match sys.pantographs.len() {
@@ -233,6 +238,7 @@ unsafe fn fill_fused(
                 cross_two.push(unsafe {
                     crate::integrator::two_shape_products(
                         c,
+                        &sys.propagator.sag[..nb],
                         [at(j, 0), at(j, 1)],
                         [at(m, 0), at(m, 1)],
                         [at(e, 0), at(e, 1)],

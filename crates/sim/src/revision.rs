@@ -11,7 +11,7 @@
 //! then says which numbers moved (and `results/` is regenerated).
 
 /// The revision of the model's numbers (see the module docs).
-pub const MODEL_REVISION: u32 = 4;
+pub const MODEL_REVISION: u32 = 5;
 
 /// Every revision with the digest of its histories, oldest first; the last
 /// entry is the current model ([`MODEL_REVISION`]). Digests are those of
@@ -26,10 +26,14 @@ pub const MODEL_REVISION: u32 = 4;
 /// 15); its digest also covers the ideal, active and three-mass systems.
 /// Revision 4: RK4's step on the modes in closed form
 /// (`integrator/propagator.rs`: the same method, rounding-level
-/// changes; issue 15).
+/// changes; issue 15). Revision 5: each stage's wire height from one dot
+/// product of the shapes with the stage's displacement in closed form,
+/// instead of its moments (four sums per pantograph and step, not eight;
+/// rounding-level changes; issue 15).
 pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (1, 0xbb43_c968_9f66_7859),
     (2, 0x1800_a60d_1097_9776),
     (3, 0xcc2b_536c_ca6a_fa41),
     (4, 0x98ff_e0e0_63f3_93ef),
+    (5, 0xc398_8478_64af_98ec),
 ];

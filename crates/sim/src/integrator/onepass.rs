@@ -3,32 +3,35 @@
 //!
 //! For the uncoupled modal oscillators z̈ = a(z, ż) + Σ_p F_p φ_p, every
 //! stage state of RK4 is a linear combination of the step's start (z, ż)
-//! and the earlier stages' contact forces. So the wire displacement each
-//! stage needs at each pantograph is a combination of a few dot products
-//! over the modes taken at the step's start ([`Reduction`]), with the
-//! stages' forces as coefficients:
+//! and the earlier stages' contact forces (`super::propagator`). So the
+//! wire displacement each stage needs at each pantograph is one dot
+//! product over the modes taken at the step's start ([`Reduction`]), plus
+//! the earlier stages' forces on products of shapes alone:
 //!
 //! ```text
-//! a0 = q − k z − c ż,  b0 = k ż + c a0,  a1 = a0 + Σ F1 φ1      (k = ω², c = 2ζω)
 //! w1 = φ1·z
-//! w2 = φm·z + h/2 φm·ż
-//! w3 = w2 + h²/4 (φm·a0 + Σ_q F1q φm·φ1q)
-//! w4 = φe·z + h φe·ż + h²/2 (φe·a0 − h/2 φe·b0 − h/2 Σ_q F1q φe·(c φ1q) + Σ_q F2q φe·φmq)
+//! w2 = φm·(z + h/2 ż)
+//! w3 = φm·(S3z z + S3ż ż) + φm·s3 + h²/4 Σ_q F1q φm·φ1q
+//! w4 = φe·(S4z z + S4ż ż) + φe·s4 + h²/2 Σ_q (F2q φe·φmq − h/2 F1q φe·(c φ1q))
 //! ```
 //!
-//! (φ1, φm, φe: the shapes at the step's start, middle and end). The
-//! pantographs' stages are solved with these, and then **one** pass over the
-//! modes takes each mode's RK4 step in closed form from its start and the
-//! four stages' forcings G_s = Σ_p F_sp φ_sp (`super::propagator`: the
-//! update `z + h ż + h²/6 (a1 + a2 + a3)`, `ż + h/6 (a1 + 2(a2 + a3) + a4)`
-//! written as a fixed linear map), and, in the same pass, the next step's
-//! dot products. It is textbook RK4 to rounding (the test
+//! (φ1, φm, φe: the shapes at the step's start, middle and end; S3z, S3ż,
+//! S4z, S4ż the stages' displacements' coefficients per mode and s3, s4
+//! their sag terms, `super::propagator::W`; c = 2ζω). The products of
+//! shapes alone and with the sag terms are the path's, once per run
+//! (`crate::path::PathShapes`). The pantographs' stages are solved with
+//! these, and then **one** pass over the modes takes each mode's RK4 step
+//! in closed form from its start and the four stages' forcings
+//! G_s = Σ_p F_sp φ_sp (`super::propagator`: the update
+//! `z + h ż + h²/6 (a1 + a2 + a3)`, `ż + h/6 (a1 + 2(a2 + a3) + a4)`
+//! written as a fixed linear map), and the next step's four dot products
+//! per pantograph. It is textbook RK4 to rounding (the test
 //! `fused_steps_match_textbook_rk4`), with no scratch per mode.
 
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
 
-use super::propagator::{Coefficients, C};
+use super::propagator::{Coefficients, WireCoefficients, C, W};
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::lanes::{Lanes, Real, WIDTH};
@@ -47,14 +50,12 @@ pub(crate) use pair::shape_products as two_shape_products;
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Reduction {
     s1: [f64; 2],
-    m_z: [f64; 2],
-    m_zd: [f64; 2],
-    m_a: [f64; 2],
+    w2: [f64; 2],
+    w3: [f64; 2],
+    w4: [f64; 2],
+    g3: [f64; 2],
+    g4: [f64; 2],
     m_1: [[f64; 2]; 2],
-    e_z: [f64; 2],
-    e_zd: [f64; 2],
-    e_a: [f64; 2],
-    e_b: [f64; 2],
     e_c1: [[f64; 2]; 2],
     e_m: [[f64; 2]; 2],
 }
@@ -63,62 +64,67 @@ pub(crate) struct Reduction {
 #[derive(Clone, Copy)]
 struct Sums<const NP: usize> {
     s1: [Block; NP],
-    m_z: [Block; NP],
-    m_zd: [Block; NP],
-    m_a: [Block; NP],
+    w2: [Block; NP],
+    w3: [Block; NP],
+    w4: [Block; NP],
+    g3: [Block; NP],
+    g4: [Block; NP],
     m_1: [[Block; NP]; NP],
-    e_z: [Block; NP],
-    e_zd: [Block; NP],
-    e_a: [Block; NP],
-    e_b: [Block; NP],
     e_c1: [[Block; NP]; NP],
     e_m: [[Block; NP]; NP],
 }
 
 const ZERO: Block = [0.0; LANES];
 
+/// One block's combinations of (z, ż) whose dot products with the shapes
+/// are the stages' wire displacements: stage 2's z + h/2 ż (`h2` = h/2),
+/// stage 3's and stage 4's from their coefficients `wc` ([`W`]).
+#[inline(always)]
+fn displacements<F: MulAdd>(z: Block, zd: Block, wc: &WireCoefficients, h2: f64) -> [Block; 3] {
+    [
+        F::scale_add(h2, zd, z),
+        F::mul_add_block(wc[W::S3ZD], zd, mul(wc[W::S3Z], z)),
+        F::mul_add_block(wc[W::S4ZD], zd, mul(wc[W::S4Z], z)),
+    ]
+}
+
 impl<const NP: usize> Sums<NP> {
     fn new() -> Self {
         Sums {
             s1: [ZERO; NP],
-            m_z: [ZERO; NP],
-            m_zd: [ZERO; NP],
-            m_a: [ZERO; NP],
+            w2: [ZERO; NP],
+            w3: [ZERO; NP],
+            w4: [ZERO; NP],
+            g3: [ZERO; NP],
+            g4: [ZERO; NP],
             m_1: [[ZERO; NP]; NP],
-            e_z: [ZERO; NP],
-            e_zd: [ZERO; NP],
-            e_a: [ZERO; NP],
-            e_b: [ZERO; NP],
             e_c1: [[ZERO; NP]; NP],
             e_m: [[ZERO; NP]; NP],
         }
     }
 
-    /// Adds one block's terms: state (z, ż), its free acceleration `a0`, the
-    /// modes' k and c, and the shapes at the three points.
+    /// Adds one block's terms: the state z and its stages' displacements
+    /// `d` ([`displacements`]), the modes' c and sag terms `sag`, and the
+    /// shapes at the three points.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn add<F: MulAdd>(
         &mut self,
         z: Block,
-        zd: Block,
-        a0: Block,
-        k: Block,
+        d: &[Block; 3],
         c: Block,
+        sag: &[Block; 2],
         p1: &[Block; NP],
         pm: &[Block; NP],
         pe: &[Block; NP],
     ) {
-        let b0 = F::mul_add_block(k, zd, mul(c, a0));
         for p in 0..NP {
             self.s1[p] = F::mul_add_block(p1[p], z, self.s1[p]);
-            self.m_z[p] = F::mul_add_block(pm[p], z, self.m_z[p]);
-            self.m_zd[p] = F::mul_add_block(pm[p], zd, self.m_zd[p]);
-            self.m_a[p] = F::mul_add_block(pm[p], a0, self.m_a[p]);
-            self.e_z[p] = F::mul_add_block(pe[p], z, self.e_z[p]);
-            self.e_zd[p] = F::mul_add_block(pe[p], zd, self.e_zd[p]);
-            self.e_a[p] = F::mul_add_block(pe[p], a0, self.e_a[p]);
-            self.e_b[p] = F::mul_add_block(pe[p], b0, self.e_b[p]);
+            self.w2[p] = F::mul_add_block(pm[p], d[0], self.w2[p]);
+            self.w3[p] = F::mul_add_block(pm[p], d[1], self.w3[p]);
+            self.w4[p] = F::mul_add_block(pe[p], d[2], self.w4[p]);
+            self.g3[p] = F::mul_add_block(pm[p], sag[0], self.g3[p]);
+            self.g4[p] = F::mul_add_block(pe[p], sag[1], self.g4[p]);
             for q in 0..NP {
                 self.m_1[p][q] = F::mul_add_block(pm[p], p1[q], self.m_1[p][q]);
                 self.e_c1[p][q] = F::mul_add_block(pe[p], mul(c, p1[q]), self.e_c1[p][q]);
@@ -133,13 +139,11 @@ impl<const NP: usize> Sums<NP> {
         let mut r = Reduction::default();
         for p in 0..NP {
             r.s1[p] = h(self.s1[p]);
-            r.m_z[p] = h(self.m_z[p]);
-            r.m_zd[p] = h(self.m_zd[p]);
-            r.m_a[p] = h(self.m_a[p]);
-            r.e_z[p] = h(self.e_z[p]);
-            r.e_zd[p] = h(self.e_zd[p]);
-            r.e_a[p] = h(self.e_a[p]);
-            r.e_b[p] = h(self.e_b[p]);
+            r.w2[p] = h(self.w2[p]);
+            r.w3[p] = h(self.w3[p]);
+            r.w4[p] = h(self.w4[p]);
+            r.g3[p] = h(self.g3[p]);
+            r.g4[p] = h(self.g4[p]);
             for q in 0..NP {
                 r.m_1[p][q] = h(self.m_1[p][q]);
                 r.e_c1[p][q] = h(self.e_c1[p][q]);
@@ -163,9 +167,22 @@ impl Reduction {
     #[inline(always)]
     pub(crate) fn one(s: WireSums<f64>) -> Reduction {
         let mut r = Reduction::default();
-        (r.s1[0], r.m_z[0], r.m_zd[0], r.m_a[0]) = (s.s1, s.m_z, s.m_zd, s.m_a);
-        (r.e_z[0], r.e_zd[0], r.e_a[0], r.e_b[0]) = (s.e_z, s.e_zd, s.e_a, s.e_b);
+        (r.s1[0], r.w2[0], r.w3[0], r.w4[0]) = (s.s1, s.w2, s.w3, s.w4);
+        (r.g3[0], r.g4[0]) = (s.g3, s.g4);
         (r.m_1[0][0], r.e_c1[0][0], r.e_m[0][0]) = (s.m_1[0], s.e_c1[0], s.e_m[0]);
+        r
+    }
+
+    /// One pantograph's dot products from its four sums with the state
+    /// (φ1·z, then those with the stages' displacements) and its
+    /// [`Products`].
+    #[inline(always)]
+    pub(crate) fn one_from([s1, w2, w3, w4]: [f64; 4], given: Products) -> Reduction {
+        let [m_1, e_c1, e_m, g3, g4] = given;
+        let mut r = Reduction::default();
+        (r.s1[0], r.w2[0], r.w3[0], r.w4[0]) = (s1, w2, w3, w4);
+        (r.g3[0], r.g4[0]) = (g3, g4);
+        (r.m_1[0][0], r.e_c1[0][0], r.e_m[0][0]) = (m_1, e_c1, e_m);
         r
     }
 
@@ -174,14 +191,12 @@ impl Reduction {
     pub(crate) fn sums(&self, p: usize) -> WireSums<f64> {
         WireSums {
             s1: self.s1[p],
-            m_z: self.m_z[p],
-            m_zd: self.m_zd[p],
-            m_a: self.m_a[p],
+            w2: self.w2[p],
+            w3: self.w3[p],
+            w4: self.w4[p],
+            g3: self.g3[p],
+            g4: self.g4[p],
             m_1: self.m_1[p],
-            e_z: self.e_z[p],
-            e_zd: self.e_zd[p],
-            e_a: self.e_a[p],
-            e_b: self.e_b[p],
             e_c1: self.e_c1[p],
             e_m: self.e_m[p],
         }
@@ -200,14 +215,12 @@ impl Reduction {
 #[derive(Clone, Copy)]
 pub(crate) struct WireSums<T> {
     s1: T,
-    m_z: T,
-    m_zd: T,
-    m_a: T,
+    w2: T,
+    w3: T,
+    w4: T,
+    g3: T,
+    g4: T,
     m_1: [T; 2],
-    e_z: T,
-    e_zd: T,
-    e_a: T,
-    e_b: T,
     e_c1: [T; 2],
     e_m: [T; 2],
 }
@@ -222,23 +235,23 @@ impl<T: Real> WireSums<T> {
     /// [`Reduction::wire`] for these sums.
     #[inline(always)]
     pub(crate) fn wire(&self, s: usize, h: f64, f: &[[T; 2]; 4], n_p: usize) -> T {
-        let h2 = T::splat(0.5 * h);
         match s {
             0 => self.s1,
-            1 => self.m_z + h2 * self.m_zd,
+            1 => self.w2,
             2 => {
-                let mut a = self.m_a;
-                for q in 0..n_p {
+                let mut a = f[0][0] * self.m_1[0];
+                for q in 1..n_p {
                     a = a + f[0][q] * self.m_1[q];
                 }
-                self.m_z + h2 * self.m_zd + T::splat(0.25 * h * h) * a
+                (self.w3 + self.g3) + T::splat(0.25 * h * h) * a
             }
             _ => {
-                let mut a = self.e_a - h2 * self.e_b;
-                for q in 0..n_p {
+                let h2 = T::splat(0.5 * h);
+                let mut a = f[1][0] * self.e_m[0] - h2 * f[0][0] * self.e_c1[0];
+                for q in 1..n_p {
                     a = a + (f[1][q] * self.e_m[q] - h2 * f[0][q] * self.e_c1[q]);
                 }
-                self.e_z + T::splat(h) * self.e_zd + T::splat(0.5 * h * h) * a
+                (self.w4 + self.g4) + T::splat(0.5 * h * h) * a
             }
         }
     }
@@ -250,36 +263,33 @@ impl WireSums<Lanes> {
     pub(crate) fn lane(&self, c: usize) -> WireSums<f64> {
         WireSums {
             s1: self.s1.0[c],
-            m_z: self.m_z.0[c],
-            m_zd: self.m_zd.0[c],
-            m_a: self.m_a.0[c],
+            w2: self.w2.0[c],
+            w3: self.w3.0[c],
+            w4: self.w4.0[c],
+            g3: self.g3.0[c],
+            g4: self.g4.0[c],
             m_1: [self.m_1[0].0[c], self.m_1[1].0[c]],
-            e_z: self.e_z.0[c],
-            e_zd: self.e_zd.0[c],
-            e_a: self.e_a.0[c],
-            e_b: self.e_b.0[c],
             e_c1: [self.e_c1[0].0[c], self.e_c1[1].0[c]],
             e_m: [self.e_m[0].0[c], self.e_m[1].0[c]],
         }
     }
 
-    /// One pantograph's sums from its eight sums with the state (in the
-    /// order of `avx2::Sums`: φ1·z, φm·z, φm·ż, φm·a0, φe·z, φe·ż, φe·a0,
-    /// φe·b0) and its three products of shapes alone (φm·φ1, φe·(cφ1),
-    /// φe·φm), the same for every lane.
+    /// One pantograph's sums from its four sums with the state (in the
+    /// order of `avx2::Sums`: φ1·z, then φm, φm and φe with the stages'
+    /// displacements) and its products of shapes alone and with the sag
+    /// terms ([`Products`]), the same for every lane.
     #[inline(always)]
-    pub(crate) fn from_parts(s: [Lanes; 8], [m_1, e_c1, e_m]: [f64; 3]) -> Self {
+    pub(crate) fn from_parts(s: [Lanes; 4], given: Products) -> Self {
         let zero = Lanes::splat(0.0);
+        let [m_1, e_c1, e_m, g3, g4] = given;
         WireSums {
             s1: s[0],
-            m_z: s[1],
-            m_zd: s[2],
-            m_a: s[3],
+            w2: s[1],
+            w3: s[2],
+            w4: s[3],
+            g3: Lanes::splat(g3),
+            g4: Lanes::splat(g4),
             m_1: [Lanes::splat(m_1), zero],
-            e_z: s[4],
-            e_zd: s[5],
-            e_a: s[6],
-            e_b: s[7],
             e_c1: [Lanes::splat(e_c1), zero],
             e_m: [Lanes::splat(e_m), zero],
         }
@@ -298,53 +308,55 @@ impl WireSums<Lanes> {
         }
         WireSums {
             s1: l!(s1),
-            m_z: l!(m_z),
-            m_zd: l!(m_zd),
-            m_a: l!(m_a),
+            w2: l!(w2),
+            w3: l!(w3),
+            w4: l!(w4),
+            g3: l!(g3),
+            g4: l!(g4),
             m_1: [l!(m_1, 0), l!(m_1, 1)],
-            e_z: l!(e_z),
-            e_zd: l!(e_zd),
-            e_a: l!(e_a),
-            e_b: l!(e_b),
             e_c1: [l!(e_c1, 0), l!(e_c1, 1)],
             e_m: [l!(e_m, 0), l!(e_m, 1)],
         }
     }
 }
 
+/// One pantograph's products of its shapes alone and with the sag terms
+/// at a step: φm·φ1, φe·(c φ1), φe·φm, φm·s3, φe·s4 (the path's,
+/// `crate::path::PathShapes::cross`).
+pub(crate) type Products = [f64; 5];
+
 #[inline(always)]
 fn mul(a: Block, b: Block) -> Block {
     std::array::from_fn(|l| a[l] * b[l])
 }
 
-#[inline(always)]
-fn neg(a: Block) -> Block {
-    std::array::from_fn(|l| -a[l])
-}
-
-/// q − k z − c ż.
-#[inline(always)]
-fn free<F: MulAdd>(q: Block, k: Block, c: Block, z: Block, zd: Block) -> Block {
-    F::mul_add_block(neg(c), zd, F::mul_add_block(neg(k), z, q))
-}
-
-/// The modes' data one pass reads: per block ω², 2ζω and the sag force,
-/// and each pantograph's shapes (exactly `nb` blocks) at the points used.
+/// The modes' data one pass reads: RK4's step and the stages'
+/// displacements in closed form, 2ζω per block, and each pantograph's
+/// shapes (exactly `nb` blocks) at the points used.
 pub(crate) struct Modal<'a, const NP: usize> {
     /// RK4's step in closed form, block by block, for the step `h` (s):
     /// the one pass takes steps of that length only.
     pub(crate) p: &'a [Coefficients],
+    /// The stages' displacements' coefficients and sag terms, block by block.
+    pub(crate) wc: &'a [WireCoefficients],
+    pub(crate) sag: &'a [[Block; 2]],
     pub(crate) h: f64,
     /// The two coefficients the same for every mode (`Propagator::w3z`, `w4zd`).
     pub(crate) w3z: f64,
     pub(crate) w4zd: f64,
-    pub(crate) k: &'a [Block],
     pub(crate) c: &'a [Block],
-    pub(crate) q: &'a [Block],
     /// Shapes at a step's start, middle and end.
     pub(crate) p1: [&'a [Block]; NP],
     pub(crate) pm: [&'a [Block]; NP],
     pub(crate) pe: [&'a [Block]; NP],
+}
+
+impl<const NP: usize> Modal<'_, NP> {
+    /// Blocks of modes.
+    #[inline(always)]
+    pub(crate) fn nb(&self) -> usize {
+        self.c.len()
+    }
 }
 
 /// The next step's middle and end shapes of each pantograph, if the path
@@ -358,15 +370,16 @@ pub(crate) fn reduce<F: MulAdd, const NP: usize>(
     z: &[Block],
     zd: &[Block],
 ) -> Reduction {
-    let nb = m.k.len();
-    let (z, zd, c, q) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.q[..nb]);
+    let nb = m.nb();
+    let (z, zd, c, wc, sag) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.wc[..nb], &m.sag[..nb]);
+    let h2 = 0.5 * m.h;
     let mut sums = Sums::<NP>::new();
     for b in 0..nb {
-        let a0 = free::<F>(q[b], m.k[b], c[b], z[b], zd[b]);
+        let d = displacements::<F>(z[b], zd[b], &wc[b], h2);
         let p1 = std::array::from_fn(|p| m.p1[p][b]);
         let pm = std::array::from_fn(|p| m.pm[p][b]);
         let pe = std::array::from_fn(|p| m.pe[p][b]);
-        sums.add::<F>(z[b], zd[b], a0, m.k[b], c[b], &p1, &pm, &pe);
+        sums.add::<F>(z[b], &d, c[b], &sag[b], &p1, &pm, &pe);
     }
     sums.finish()
 }
@@ -384,13 +397,13 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
     h: f64,
     f: &[[f64; 2]; 4],
 ) -> Option<Reduction> {
-    let nb = m.k.len();
-    let (z, zd, k, c, q) = (
+    let nb = m.nb();
+    let (z, zd, c, wc, sag) = (
         &mut z[..nb],
         &mut zd[..nb],
-        &m.k[..nb],
         &m.c[..nb],
-        &m.q[..nb],
+        &m.wc[..nb],
+        &m.sag[..nb],
     );
     debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
     let f: [[f64; NP]; 4] = std::array::from_fn(|s| std::array::from_fn(|p| f[s][p]));
@@ -400,8 +413,9 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         None => (m.pm, m.pe),
     };
     let with_next = next.is_some();
+    let h2 = 0.5 * h;
     for b in 0..nb {
-        let (zb, zdb, kb, cb, qb) = (z[b], zd[b], k[b], c[b], q[b]);
+        let (zb, zdb) = (z[b], zd[b]);
         let p1: [Block; NP] = std::array::from_fn(|p| m.p1[p][b]);
         let pm: [Block; NP] = std::array::from_fn(|p| m.pm[p][b]);
         let pe: [Block; NP] = std::array::from_fn(|p| m.pe[p][b]);
@@ -410,10 +424,10 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         z[b] = zn;
         zd[b] = zdn;
         if with_next {
-            let a0 = free::<F>(qb, kb, cb, zn, zdn);
+            let d = displacements::<F>(zn, zdn, &wc[b], h2);
             let npm = std::array::from_fn(|p| nm[p][b]);
             let npe = std::array::from_fn(|p| ne[p][b]);
-            sums.add::<F>(zn, zdn, a0, kb, cb, &pe, &npm, &npe);
+            sums.add::<F>(zn, &d, c[b], &sag[b], &pe, &npm, &npe);
         }
     }
     with_next.then(|| sums.finish())
@@ -471,7 +485,7 @@ pub(super) fn update_two<F: MulAdd>(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
-    shapes: Option<&[f64; 12]>,
+    shapes: Option<&[f64; 16]>,
     ahead: usize,
     out: &mut Reduction,
 ) -> bool {
@@ -520,7 +534,7 @@ pub(super) fn update_one<F: MulAdd>(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
-    shapes: Option<[f64; 3]>,
+    shapes: Option<Products>,
     ahead: usize,
     out: &mut Reduction,
 ) -> bool {
@@ -551,12 +565,12 @@ pub(super) fn modal_view<'a, const NP: usize>(
 ) -> Modal<'a, NP> {
     Modal {
         p: &sys.propagator.blocks[..nb],
+        wc: &sys.propagator.wire[..nb],
+        sag: &sys.propagator.sag[..nb],
         h: sys.propagator.h,
         w3z: sys.propagator.w3z,
         w4zd: sys.propagator.w4zd,
-        k: &sys.stiffness[..nb],
         c: &sys.damping[..nb],
-        q: &sys.sag_force[..nb],
         p1: std::array::from_fn(|p| view(points[0], p)),
         pm: std::array::from_fn(|p| view(points[1], p)),
         pe: std::array::from_fn(|p| view(points[2], p)),

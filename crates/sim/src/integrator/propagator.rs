@@ -15,10 +15,24 @@
 //! entries h²/6 and 0, W_4 e₂'s second h/6), so a mode's table holds
 //! eleven.
 //!
+//! The stages' own displacements are linear in the same quantities:
+//!
+//! ```text
+//! z₂ = z + h/2 ż
+//! z₃ = (1 − h²k/4) z + (h/2 − h²c/4) ż + h²q/4 + h²/4 G_1
+//! z₄ = (1 − h²k/2 + h³ck/4) z + (h − h²c/2 + h³(c² − k)/4) ż
+//!      + h²q/2 (1 − hc/2) + h²/2 (G_2 − h/2 c G_1)
+//! ```
+//!
+//! So the wire height each stage needs is one dot product of the shapes
+//! with a combination of (z, ż) per mode, whose coefficients
+//! ([`WireCoefficients`], [`W`]) and sag terms are set with the step too.
+//!
 //! [`Propagator`] holds the per-mode coefficients of one time step, in
 //! blocks of [`LANES`] modes, for the one-pass steps (`super::onepass`, its
 //! AVX2 form and the runs in lanes): a new one-pass form reads its block's
-//! [`Coefficients`] in the order of [`C`].
+//! [`Coefficients`] in the order of [`C`] and its [`WireCoefficients`] in
+//! the order of [`W`].
 
 use crate::catenary::basis::{Block, LANES};
 
@@ -46,12 +60,30 @@ impl C {
     pub(crate) const W3ZD: usize = 10;
 }
 
-/// One mode's coefficients: its table ([`C`]) and the two that are the
-/// same for every mode.
+/// The coefficients of the stages' displacements of one block of modes,
+/// `[j][l]`: coefficient j ([`W`]) of the block's mode l.
+pub(crate) type WireCoefficients = [Block; 4];
+
+/// Where each coefficient sits in [`WireCoefficients`]: stage 3's
+/// displacement's terms in z and ż, then stage 4's.
+pub(crate) struct W;
+
+impl W {
+    pub(crate) const S3Z: usize = 0;
+    pub(crate) const S3ZD: usize = 1;
+    pub(crate) const S4Z: usize = 2;
+    pub(crate) const S4ZD: usize = 3;
+}
+
+/// One mode's coefficients: its table ([`C`]), the two that are the
+/// same for every mode, its stages' displacements' terms ([`W`]) and
+/// their sag terms (stage 3's, stage 4's).
 pub(crate) struct ModeCoefficients {
     pub(crate) table: [f64; 11],
     pub(crate) w3z: f64,
     pub(crate) w4zd: f64,
+    pub(crate) wire: [f64; 4],
+    pub(crate) sag: [f64; 2],
 }
 
 /// A 2 × 2 matrix, row by row.
@@ -111,10 +143,18 @@ pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> ModeCoefficients {
     out[C::W1ZD] = w[0][1][1];
     out[C::W2ZD] = w[1][1][1];
     out[C::W3ZD] = w[2][1][1];
+    let (h2, h3) = (h * h, h * h * h);
+    let mut wire = [0.0; 4];
+    wire[W::S3Z] = 1.0 - 0.25 * h2 * k;
+    wire[W::S3ZD] = 0.5 * h - 0.25 * h2 * c;
+    wire[W::S4Z] = 1.0 - 0.5 * h2 * k + 0.25 * h3 * c * k;
+    wire[W::S4ZD] = h - 0.5 * h2 * c + 0.25 * h3 * (c * c - k);
     ModeCoefficients {
         table: out,
         w3z: w[2][0][1],
         w4zd: w[3][1][1],
+        wire,
+        sag: [0.25 * h2 * q, 0.5 * h2 * q * (1.0 - 0.5 * h * c)],
     }
 }
 
@@ -131,6 +171,10 @@ pub(crate) fn common(h: f64) -> (f64, f64) {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Propagator {
     pub(crate) blocks: Vec<Coefficients>,
+    /// The stages' displacements' coefficients, block by block.
+    pub(crate) wire: Vec<WireCoefficients>,
+    /// Their sag terms, block by block: stage 3's, stage 4's.
+    pub(crate) sag: Vec<[Block; 2]>,
     /// The time step they are for, s.
     pub(crate) h: f64,
     /// W_3 e₂'s first entry, the same for every mode ([`common`]).
@@ -143,25 +187,34 @@ impl Propagator {
     /// The coefficients for the blocks of `k`, `c`, `q` (as the system
     /// holds them) and step `h`.
     pub(crate) fn new(k: &[Block], c: &[Block], q: &[Block], h: f64) -> Self {
-        let blocks = (0..k.len())
-            .map(|b| {
-                let mut out = [[0.0; LANES]; 11];
-                for l in 0..LANES {
-                    if k[b][l] == 0.0 && c[b][l] == 0.0 && q[b][l] == 0.0 {
-                        continue;
-                    }
-                    let m = mode(k[b][l], c[b][l], q[b][l], h);
-                    debug_assert_eq!((m.w3z, m.w4zd), common(h));
-                    for (j, v) in m.table.into_iter().enumerate() {
-                        out[j][l] = v;
-                    }
+        let zero = [0.0; LANES];
+        let n = k.len();
+        let (mut blocks, mut wire, mut sag) =
+            (vec![[zero; 11]; n], vec![[zero; 4]; n], vec![[zero; 2]; n]);
+        for b in 0..n {
+            for l in 0..LANES {
+                // (The padding modes' coefficients stay 0.)
+                if k[b][l] == 0.0 && c[b][l] == 0.0 && q[b][l] == 0.0 {
+                    continue;
                 }
-                out
-            })
-            .collect();
+                let m = mode(k[b][l], c[b][l], q[b][l], h);
+                debug_assert_eq!((m.w3z, m.w4zd), common(h));
+                for (j, v) in m.table.into_iter().enumerate() {
+                    blocks[b][j][l] = v;
+                }
+                for (j, v) in m.wire.into_iter().enumerate() {
+                    wire[b][j][l] = v;
+                }
+                for (j, v) in m.sag.into_iter().enumerate() {
+                    sag[b][j][l] = v;
+                }
+            }
+        }
         let (w3z, w4zd) = common(h);
         Propagator {
             blocks,
+            wire,
+            sag,
             h,
             w3z,
             w4zd,
@@ -202,6 +255,46 @@ mod tests {
                     assert_eq!((m.w3z, m.w4zd), common(h), "h {h}, ω {w}, ζ {zeta}");
                 }
             }
+        }
+    }
+
+    /// Stage 3's and stage 4's displacements of a textbook RK4 step (as
+    /// [`stages`] takes it).
+    fn stage_displacements(
+        k: f64,
+        c: f64,
+        q: f64,
+        h: f64,
+        (z, zd): (f64, f64),
+        g: [f64; 4],
+    ) -> (f64, f64) {
+        let acc = |z: f64, zd: f64, g: f64| q - k * z - c * zd + g;
+        let k1v = acc(z, zd, g[0]);
+        let (z2, zd2) = (z + 0.5 * h * zd, zd + 0.5 * h * k1v);
+        let k2v = acc(z2, zd2, g[1]);
+        let (z3, zd3) = (z + 0.5 * h * zd2, zd + 0.5 * h * k2v);
+        (z3, z + h * zd3)
+    }
+
+    #[test]
+    fn the_wire_coefficients_are_the_stages_displacements() {
+        for (w, zeta) in [
+            (1.0, 0.0),
+            (10.0, 0.01),
+            (300.0, 0.05),
+            (2000.0, 0.3),
+            (0.01, 1.5),
+        ] {
+            let (k, c, q, h) = (w * w, 2.0 * zeta * w, 0.3 * w * w, 1e-3);
+            let m = mode(k, c, q, h);
+            let (z, zd, g) = (0.02, -0.7, [1.5, -2.0, 0.25, 3.0]);
+            let (w, s) = (m.wire, m.sag);
+            let z3 = w[W::S3Z] * z + w[W::S3ZD] * zd + s[0] + 0.25 * h * h * g[0];
+            let z4 =
+                w[W::S4Z] * z + w[W::S4ZD] * zd + s[1] + 0.5 * h * h * (g[1] - 0.5 * h * c * g[0]);
+            let (e3, e4) = stage_displacements(k, c, q, h, (z, zd), g);
+            approx::assert_relative_eq!(z3, e3, max_relative = 1e-14, epsilon = 1e-16);
+            approx::assert_relative_eq!(z4, e4, max_relative = 1e-14, epsilon = 1e-16);
         }
     }
 

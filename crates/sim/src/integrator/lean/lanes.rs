@@ -27,7 +27,7 @@ use std::arch::x86_64::*;
 use super::{along, rk4_update, Lean, LeanStep};
 use crate::catenary::basis::{Block, LANES};
 use crate::contact::{compression_of, contact_force_of};
-use crate::integrator::onepass::avx2::{free, rk4_values, Sums};
+use crate::integrator::onepass::avx2::{displacements, rk4_values, Sums};
 use crate::integrator::onepass::{Reduction, WireSums};
 use crate::lanes::{Lanes, Real, WIDTH};
 use crate::pantograph::dynamics::TwoMassLaw;
@@ -304,10 +304,10 @@ impl Lean {
         let (p1, pm, pe, nm, ne) = (view(0), view(1), view(2), view(3), view(4));
         let co = &sys.propagator.blocks[..nb];
         let (w3z, w4zd) = (sys.propagator.w3z, sys.propagator.w4zd);
-        let (kk, cc, qq) = (
-            &sys.stiffness[..nb],
+        let (wc, sag, cc) = (
+            &sys.propagator.wire[..nb],
+            &sys.propagator.sag[..nb],
             &sys.damping[..nb],
-            &sys.sag_force[..nb],
         );
         let (z, zd) = (&mut b.z[..nb * LANES], &mut b.zd[..nb * LANES]);
         // SAFETY (all the intrinsics): as this function's.
@@ -337,14 +337,18 @@ impl Lean {
             // mode's place in its block, each over the blocks in order (as
             // alone: `avx2::next_sums`).
             let mut parts = [Sums::new(), Sums::new(), Sums::new(), Sums::new()];
+            let h2 = _mm256_set1_pd(0.5 * sys.propagator.h);
             for (l, s) in parts.iter_mut().enumerate() {
                 for blk in 0..nb {
                     let i = blk * LANES + l;
-                    let (kb, cb, qb) = (bc(&kk[blk], l), bc(&cc[blk], l), bc(&qq[blk], l));
-                    let (zn, zdn) = (z[i].m256(), zd[i].m256());
-                    let a0 = free(qb, kb, cb, zn, zdn);
+                    let mut w = [_mm256_setzero_pd(); 4];
+                    for (j, wj) in w.iter_mut().enumerate() {
+                        *wj = bc(&wc[blk][j], l);
+                    }
+                    let zn = z[i].m256();
+                    let d = displacements(zn, zd[i].m256(), &w, h2);
                     let (v1, vm, ve) = (bc(&pe[blk], l), bc(&nm[blk], l), bc(&ne[blk], l));
-                    s.add::<false>(zn, zdn, a0, kb, cb, v1, vm, ve);
+                    s.add(zn, &d, v1, vm, ve);
                 }
             }
             let fold = |j: usize| {
@@ -356,21 +360,9 @@ impl Lean {
             };
             let products = match self.path.cross().get(k + 1) {
                 Some(given) => *given,
-                None => crate::integrator::one_shape_products(cc, pe, nm, ne),
+                None => crate::integrator::one_shape_products(cc, sag, pe, nm, ne),
             };
-            b.sums = WireSums::from_parts(
-                [
-                    fold(0),
-                    fold(1),
-                    fold(2),
-                    fold(3),
-                    fold(4),
-                    fold(5),
-                    fold(6),
-                    fold(7),
-                ],
-                products,
-            );
+            b.sums = WireSums::from_parts([fold(0), fold(1), fold(2), fold(3)], products);
         }
     }
 }

@@ -2,15 +2,15 @@
 //! as AVX2 intrinsics: the compiler's own vectorisation of the generic
 //! [`crate::integrator::onepass::reduce`] and
 //! [`crate::integrator::onepass::update`] splits the blocks and spills its
-//! eleven sums.
+//! sums.
 //! The same operations in the same order as the generic code with
 //! [`crate::arith::Fused`], so the same bits.
 
 use std::arch::x86_64::*;
 
-use super::{Modal, Reduction};
+use super::{Modal, Products, Reduction};
 use crate::catenary::basis::{Block, LANES};
-use crate::integrator::propagator::{Coefficients, C};
+use crate::integrator::propagator::{Coefficients, WireCoefficients, C, W};
 
 #[inline(always)]
 pub(super) unsafe fn ld(b: &Block) -> __m256d {
@@ -47,47 +47,55 @@ unsafe fn hsum2(x: __m256d, y: __m256d) -> (f64, f64) {
     (_mm_cvtsd_f64(s), _mm_cvtsd_f64(_mm_unpackhi_pd(s, s)))
 }
 
-/// The eleven sums of [`Reduction`] for one pantograph (lane-wise; the
-/// four-run step in lanes sums each run's with them too).
-pub(crate) struct Sums(pub(crate) [__m256d; 11]);
+/// One pantograph's sums of [`Reduction`], lane-wise (the four-run step
+/// in lanes sums each run's with them too): φ1·z, φm·d2, φm·d3, φe·d4
+/// with the stages' displacements ([`displacements`]), then, where the pass
+/// sums them itself, the five [`super::Products`] in their order.
+pub(crate) struct Sums(pub(crate) [__m256d; 9]);
 
 impl Sums {
     #[inline(always)]
     pub(crate) unsafe fn new() -> Self {
-        Sums([_mm256_setzero_pd(); 11])
+        Sums([_mm256_setzero_pd(); 9])
     }
 
-    /// As `super::Sums::add` for one pantograph; without the three
-    /// products of shapes alone where `SHAPES` is false (they are the
-    /// path's: `crate::path::PathShapes::cross`).
-    #[allow(clippy::too_many_arguments)]
+    /// As `super::Sums::add`'s sums with the state, for one pantograph:
+    /// the state `z` and its stages' displacements `d` on the shapes at
+    /// the step's three points.
     #[inline(always)]
-    pub(crate) unsafe fn add<const SHAPES: bool>(
+    pub(crate) unsafe fn add(
         &mut self,
         z: __m256d,
-        zd: __m256d,
-        a0: __m256d,
-        k: __m256d,
-        c: __m256d,
+        d: &[__m256d; 3],
         p1: __m256d,
         pm: __m256d,
         pe: __m256d,
     ) {
         let s = &mut self.0;
-        let b0 = _mm256_fmadd_pd(k, zd, _mm256_mul_pd(c, a0));
         s[0] = _mm256_fmadd_pd(p1, z, s[0]);
-        s[1] = _mm256_fmadd_pd(pm, z, s[1]);
-        s[2] = _mm256_fmadd_pd(pm, zd, s[2]);
-        s[3] = _mm256_fmadd_pd(pm, a0, s[3]);
-        s[4] = _mm256_fmadd_pd(pe, z, s[4]);
-        s[5] = _mm256_fmadd_pd(pe, zd, s[5]);
-        s[6] = _mm256_fmadd_pd(pe, a0, s[6]);
-        s[7] = _mm256_fmadd_pd(pe, b0, s[7]);
-        if SHAPES {
-            s[8] = _mm256_fmadd_pd(pm, p1, s[8]);
-            s[9] = _mm256_fmadd_pd(pe, _mm256_mul_pd(c, p1), s[9]);
-            s[10] = _mm256_fmadd_pd(pe, pm, s[10]);
-        }
+        s[1] = _mm256_fmadd_pd(pm, d[0], s[1]);
+        s[2] = _mm256_fmadd_pd(pm, d[1], s[2]);
+        s[3] = _mm256_fmadd_pd(pe, d[2], s[3]);
+    }
+
+    /// As `super::Sums::add`'s products of shapes alone and with the sag
+    /// terms `sag`, for one pantograph (`c`: the block's 2ζω); they are
+    /// the path's where it has them (`crate::path::PathShapes::cross`).
+    #[inline(always)]
+    pub(crate) unsafe fn add_products(
+        &mut self,
+        c: __m256d,
+        sag: &[__m256d; 2],
+        p1: __m256d,
+        pm: __m256d,
+        pe: __m256d,
+    ) {
+        let s = &mut self.0;
+        s[4] = _mm256_fmadd_pd(pm, p1, s[4]);
+        s[5] = _mm256_fmadd_pd(pe, _mm256_mul_pd(c, p1), s[5]);
+        s[6] = _mm256_fmadd_pd(pe, pm, s[6]);
+        s[7] = _mm256_fmadd_pd(pm, sag[0], s[7]);
+        s[8] = _mm256_fmadd_pd(pe, sag[1], s[8]);
     }
 
     /// # Safety
@@ -95,31 +103,57 @@ impl Sums {
     #[inline(always)]
     unsafe fn finish(&self) -> Reduction {
         let s = &self.0;
-        let mut r = Reduction::default();
-        (r.s1[0], r.m_z[0]) = hsum2(s[0], s[1]);
-        (r.m_zd[0], r.m_a[0]) = hsum2(s[2], s[3]);
-        (r.e_z[0], r.e_zd[0]) = hsum2(s[4], s[5]);
-        (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
-        (r.m_1[0][0], r.e_c1[0][0]) = hsum2(s[8], s[9]);
-        (r.e_m[0][0], _) = hsum2(s[10], s[10]);
-        r
+        let (m_1, e_c1) = hsum2(s[4], s[5]);
+        let (e_m, g3) = hsum2(s[6], s[7]);
+        let (g4, _) = hsum2(s[8], s[8]);
+        self.finish_with([m_1, e_c1, e_m, g3, g4])
     }
 
-    /// [`Sums::finish`] with the products of shapes alone given.
+    /// [`Sums::finish`] with the products given.
     ///
     /// # Safety
     /// The processor must have AVX2.
     #[inline(always)]
-    unsafe fn finish_with(&self, [m_1, e_c1, e_m]: [f64; 3]) -> Reduction {
+    unsafe fn finish_with(&self, given: Products) -> Reduction {
         let s = &self.0;
-        let mut r = Reduction::default();
-        (r.s1[0], r.m_z[0]) = hsum2(s[0], s[1]);
-        (r.m_zd[0], r.m_a[0]) = hsum2(s[2], s[3]);
-        (r.e_z[0], r.e_zd[0]) = hsum2(s[4], s[5]);
-        (r.e_a[0], r.e_b[0]) = hsum2(s[6], s[7]);
-        (r.m_1[0][0], r.e_c1[0][0], r.e_m[0][0]) = (m_1, e_c1, e_m);
-        r
+        let (s1, w2) = hsum2(s[0], s[1]);
+        let (w3, w4) = hsum2(s[2], s[3]);
+        Reduction::one_from([s1, w2, w3, w4], given)
     }
+}
+
+/// A block's stages' displacements (`super::displacements`, the same
+/// operations): stage 2's z + h/2 ż (`h2` = h/2 in every lane), stage 3's
+/// and stage 4's from their coefficients `wc` ([`W`]).
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn displacements(
+    z: __m256d,
+    zd: __m256d,
+    wc: &[__m256d; 4],
+    h2: __m256d,
+) -> [__m256d; 3] {
+    [
+        _mm256_fmadd_pd(h2, zd, z),
+        _mm256_fmadd_pd(wc[W::S3ZD], zd, _mm256_mul_pd(wc[W::S3Z], z)),
+        _mm256_fmadd_pd(wc[W::S4ZD], zd, _mm256_mul_pd(wc[W::S4Z], z)),
+    ]
+}
+
+/// A block's [`WireCoefficients`] in registers.
+///
+/// # Safety
+/// The processor must have AVX.
+#[inline(always)]
+pub(super) unsafe fn ld_wire(wc: &WireCoefficients) -> [__m256d; 4] {
+    // (A loop, not an array map: see [`forces`].)
+    let mut v = [_mm256_setzero_pd(); 4];
+    for j in 0..4 {
+        v[j] = ld(&wc[j]);
+    }
+    v
 }
 
 /// The stage forces of `NP` pantographs in registers: stage s,
@@ -211,26 +245,23 @@ unsafe fn forcing<const NP: usize>(f: &[__m256d; NP], v: &[__m256d; NP]) -> __m2
     u
 }
 
-/// q − k z − c ż.
-#[inline(always)]
-pub(crate) unsafe fn free(q: __m256d, k: __m256d, c: __m256d, z: __m256d, zd: __m256d) -> __m256d {
-    _mm256_fnmadd_pd(c, zd, _mm256_fnmadd_pd(k, z, q))
-}
-
 /// [`super::reduce`] for one pantograph.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
 pub(crate) unsafe fn reduce(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reduction {
-    let nb = m.k.len();
-    let (z, zd, c, q) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.q[..nb]);
+    let nb = m.nb();
+    let (z, zd, c, wc, sag) = (&z[..nb], &zd[..nb], &m.c[..nb], &m.wc[..nb], &m.sag[..nb]);
     let (p1, pm, pe) = (&m.p1[0][..nb], &m.pm[0][..nb], &m.pe[0][..nb]);
+    let h2 = _mm256_set1_pd(0.5 * m.h);
     let mut s = Sums::new();
     for b in 0..nb {
-        let (zb, zdb, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&m.k[b]), ld(&c[b]));
-        let a0 = free(ld(&q[b]), kb, cb, zb, zdb);
-        s.add::<true>(zb, zdb, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        let zb = ld(&z[b]);
+        let d = displacements(zb, ld(&zd[b]), &ld_wire(&wc[b]), h2);
+        let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        s.add(zb, &d, v1, vm, ve);
+        s.add_products(ld(&c[b]), &[ld(&sag[b][0]), ld(&sag[b][1])], v1, vm, ve);
     }
     // SAFETY: this function runs with AVX2.
     unsafe { s.finish() }
@@ -238,10 +269,10 @@ pub(crate) unsafe fn reduce(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reductio
 
 /// [`super::update`] for one pantograph, the next step's dot products
 /// into `out` (returns whether there were next shapes); `shapes`: the
-/// next step's products of shapes alone, if the path has them (else
-/// they are summed here, to the same bits); `ahead`: how many blocks
-/// past each next shape the step after reads its own (0: not known, no
-/// [`prefetch`]).
+/// next step's products of shapes alone and with the sag terms, if the
+/// path has them (else they are summed here, to the same bits); `ahead`:
+/// how many blocks past each next shape the step after reads its own (0:
+/// not known, no [`prefetch`]).
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA. Inlined: a caller compiled
@@ -255,18 +286,12 @@ pub(crate) unsafe fn update(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
-    shapes: Option<[f64; 3]>,
+    shapes: Option<Products>,
     ahead: usize,
     out: &mut Reduction,
 ) -> bool {
-    let nb = m.k.len();
-    let (z, zd, k, c, q) = (
-        &mut z[..nb],
-        &mut zd[..nb],
-        &m.k[..nb],
-        &m.c[..nb],
-        &m.q[..nb],
-    );
+    let nb = m.nb();
+    let (z, zd) = (&mut z[..nb], &mut zd[..nb]);
     let (p1, pm, pe) = (&m.p1[0][..nb], &m.pm[0][..nb], &m.pe[0][..nb]);
     let (nm, ne) = match next {
         Some((a, b)) => (&a[0][..nb], &b[0][..nb]),
@@ -289,9 +314,13 @@ pub(crate) unsafe fn update(
     }
     // The next step's sums in a second pass over the new state (still
     // in the L1 cache): apart, each loop's values fit the sixteen
-    // vector registers, where together they spilled eight sums to the
-    // stack in every block. The same operations in the same order.
-    let state = [&z[..], &zd[..], k, c, q, pe, nm, ne];
+    // vector registers. The same operations in the same order.
+    let state = NextState {
+        z,
+        zd,
+        m,
+        shapes: [pe, nm, ne],
+    };
     // Written in place: a caller's wide copy of a returned value would
     // wait for its narrow stores to reach the cache.
     // SAFETY (both): this function runs with AVX2 and FMA.
@@ -299,37 +328,46 @@ pub(crate) unsafe fn update(
         // (The test of `ahead` outside the loops: inside, it cost a step at
         // M = 20 3 %.)
         Some(given) if ahead == 0 => unsafe {
-            next_sums::<false, false>(state, 0).finish_with(given)
+            next_sums::<false, false>(&state, 0).finish_with(given)
         },
-        Some(given) => unsafe { next_sums::<false, true>(state, ahead).finish_with(given) },
-        None if ahead == 0 => unsafe { next_sums::<true, false>(state, 0).finish() },
-        None => unsafe { next_sums::<true, true>(state, ahead).finish() },
+        Some(given) => unsafe { next_sums::<false, true>(&state, ahead).finish_with(given) },
+        None if ahead == 0 => unsafe { next_sums::<true, false>(&state, 0).finish() },
+        None => unsafe { next_sums::<true, true>(&state, ahead).finish() },
     };
     true
 }
 
-/// The next step's sums over the new state: `[z, ż, k, c, q, φ1, φm,
-/// φe]` (the next step's shapes), with the products of shapes alone
-/// where `SHAPES`; the step after's φm and φe, `ahead` blocks on, are
-/// prefetched where `PREFETCH`.
+/// What the next step's sums read: the new state, the modes' data and one
+/// pantograph's shapes at the next step's start, middle and end.
+pub(super) struct NextState<'a, 'm> {
+    pub(super) z: &'a [Block],
+    pub(super) zd: &'a [Block],
+    pub(super) m: &'a Modal<'m, 1>,
+    pub(super) shapes: [&'a [Block]; 3],
+}
+
+/// The next step's sums over the new state, with the products of shapes
+/// alone and with the sag terms where `SHAPES`; the step after's φm and
+/// φe, `ahead` blocks on, are prefetched where `PREFETCH`.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn next_sums<const SHAPES: bool, const PREFETCH: bool>(
-    [z, zd, k, c, q, p1, pm, pe]: [&[Block]; 8],
+    st: &NextState,
     ahead: usize,
 ) -> Sums {
-    let nb = z.len();
-    let (zd, k, c, q, p1, pm, pe) = (
-        &zd[..nb],
-        &k[..nb],
-        &c[..nb],
-        &q[..nb],
-        &p1[..nb],
-        &pm[..nb],
-        &pe[..nb],
+    let nb = st.z.len();
+    let (z, zd, c, wc, sag) = (
+        &st.z[..nb],
+        &st.zd[..nb],
+        &st.m.c[..nb],
+        &st.m.wc[..nb],
+        &st.m.sag[..nb],
     );
+    let [p1, pm, pe] = st.shapes;
+    let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
+    let h2 = _mm256_set1_pd(0.5 * st.m.h);
     let mut s = Sums::new();
     for b in 0..nb {
         // One prefetch per cache line (two blocks) of each shape.
@@ -337,25 +375,15 @@ unsafe fn next_sums<const SHAPES: bool, const PREFETCH: bool>(
             prefetch(&pm[b], ahead);
             prefetch(&pe[b], ahead);
         }
-        let (zn, zdn, kb, cb) = (ld(&z[b]), ld(&zd[b]), ld(&k[b]), ld(&c[b]));
-        let a0 = free(ld(&q[b]), kb, cb, zn, zdn);
-        s.add::<SHAPES>(zn, zdn, a0, kb, cb, ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        let zn = ld(&z[b]);
+        let d = displacements(zn, ld(&zd[b]), &ld_wire(&wc[b]), h2);
+        let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
+        s.add(zn, &d, v1, vm, ve);
+        if SHAPES {
+            s.add_products(ld(&c[b]), &[ld(&sag[b][0]), ld(&sag[b][1])], v1, vm, ve);
+        }
     }
     s
-}
-
-/// One pantograph's first eight sums of [`next_sums`] (those with the
-/// state; for two pantographs: `super::pair`), lane-wise.
-///
-/// # Safety
-/// The processor must have AVX2 and FMA.
-#[inline(always)]
-pub(super) unsafe fn eight_sums<const PREFETCH: bool>(
-    state: [&[Block]; 8],
-    ahead: usize,
-) -> [__m256d; 8] {
-    let s = next_sums::<false, PREFETCH>(state, ahead).0;
-    [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]]
 }
 
 /// (v0 + v1) + (v2 + v3), as the generic code adds a sum's lanes.
@@ -372,31 +400,36 @@ pub(super) unsafe fn lanes(v: __m256d) -> f64 {
     ))
 }
 
-/// The three products of one pantograph's shapes alone for a step whose
-/// shapes are `p1`, `pm`, `pe` at its start, middle and end (`c`: the
-/// modes' 2ζω): φm·φ1, φe·(c φ1), φe·φm, summed as [`Sums::add`] sums
-/// them, so the same bits. The path computes them once per run
-/// ([`crate::path::PathShapes`]); the twin for two pantographs is
-/// `super::pair::shape_products`.
+/// The products of one pantograph's shapes alone and with the sag terms
+/// (`super::Products`) for a step whose shapes are `p1`, `pm`, `pe` at its
+/// start, middle and end (`c`: the modes' 2ζω; `sag`: their sag terms),
+/// summed as [`Sums::add_products`] sums them, so the same bits. The path
+/// computes them once per run ([`crate::path::PathShapes`]); the twin for
+/// two pantographs is `super::pair::shape_products`.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn shape_products(
     c: &[Block],
+    sag: &[[Block; 2]],
     p1: &[Block],
     pm: &[Block],
     pe: &[Block],
-) -> [f64; 3] {
+) -> Products {
     let nb = c.len();
-    let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
-    let mut s = [_mm256_setzero_pd(); 3];
+    let (sag, p1, pm, pe) = (&sag[..nb], &p1[..nb], &pm[..nb], &pe[..nb]);
+    let mut s = Sums::new();
     for b in 0..nb {
         let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
-        let cp1 = _mm256_mul_pd(ld(&c[b]), v1);
-        s[0] = _mm256_fmadd_pd(vm, v1, s[0]);
-        s[1] = _mm256_fmadd_pd(ve, cp1, s[1]);
-        s[2] = _mm256_fmadd_pd(ve, vm, s[2]);
+        s.add_products(ld(&c[b]), &[ld(&sag[b][0]), ld(&sag[b][1])], v1, vm, ve);
     }
-    [lanes(s[0]), lanes(s[1]), lanes(s[2])]
+    let s = &s.0;
+    [
+        lanes(s[4]),
+        lanes(s[5]),
+        lanes(s[6]),
+        lanes(s[7]),
+        lanes(s[8]),
+    ]
 }

@@ -1,7 +1,8 @@
 //! The one-pass update for two pantographs with fused multiply–adds as
 //! AVX2 intrinsics (the second-pantograph studies): the update of the modes
-//! in one loop, then the next step's twenty-eight dot products in loops of
-//! at most eight sums each, which fit the sixteen vector registers (the
+//! in one loop, then the next step's eight dot products with the state in
+//! one loop and, where the path has not given them, the sixteen products
+//! of shapes in two, each of which fits the sixteen vector registers (the
 //! compiler's own form of the generic [`super::update`] holds them all in
 //! one loop and spills most of them at every block). The same operations
 //! in the same order for each value as the generic code with
@@ -11,9 +12,9 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{eight_sums, forces, lanes, ld, rk4_block};
+use super::avx2::{displacements, forces, lanes, ld, ld_wire, rk4_block, Sums};
 use super::{Modal, NextShapes, Reduction};
-use crate::catenary::basis::Block;
+use crate::catenary::basis::{Block, LANES};
 
 /// [`super::update`] for two pantographs: the update of (z, ż) by `h`
 /// with the stage forces `f`, and, with the next step's shapes, its dot
@@ -34,18 +35,12 @@ pub(in crate::integrator) unsafe fn update(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
-    shapes: Option<&[f64; 12]>,
+    shapes: Option<&[f64; 16]>,
     ahead: usize,
     out: &mut Reduction,
 ) -> bool {
-    let nb = m.k.len();
-    let (z, zd, k, c, q) = (
-        &mut z[..nb],
-        &mut zd[..nb],
-        &m.k[..nb],
-        &m.c[..nb],
-        &m.q[..nb],
-    );
+    let nb = m.nb();
+    let (z, zd) = (&mut z[..nb], &mut zd[..nb]);
     let p1 = [&m.p1[0][..nb], &m.p1[1][..nb]];
     let pm = [&m.pm[0][..nb], &m.pm[1][..nb]];
     let pe = [&m.pe[0][..nb], &m.pe[1][..nb]];
@@ -69,32 +64,28 @@ pub(in crate::integrator) unsafe fn update(
         return false;
     };
     // The next step's shapes: its start is this step's end.
-    let (n1, nm, ne) = (
+    let next = [
         pe,
         [&nm[0][..nb], &nm[1][..nb]],
         [&ne[0][..nb], &ne[1][..nb]],
-    );
-    // Each pantograph's eight sums with the new state (the test of
-    // `ahead` outside the loops, as in `super::avx2::update`).
+    ];
+    // Both pantographs' four sums with the new state in one loop (the
+    // stages' displacements are the modes', the same for both; the test
+    // of `ahead` outside the loop, as in `super::avx2::update`).
+    let s = if ahead == 0 {
+        two_sums::<false>(z, zd, m, next, 0)
+    } else {
+        two_sums::<true>(z, zd, m, next, ahead)
+    };
     for p in 0..2 {
-        let state = [&z[..], &zd[..], k, c, q, n1[p], nm[p], ne[p]];
-        let s = if ahead == 0 {
-            eight_sums::<false>(state, 0)
-        } else {
-            eight_sums::<true>(state, ahead)
-        };
-        out.s1[p] = lanes(s[0]);
-        out.m_z[p] = lanes(s[1]);
-        out.m_zd[p] = lanes(s[2]);
-        out.m_a[p] = lanes(s[3]);
-        out.e_z[p] = lanes(s[4]);
-        out.e_zd[p] = lanes(s[5]);
-        out.e_a[p] = lanes(s[6]);
-        out.e_b[p] = lanes(s[7]);
+        out.s1[p] = lanes(s[p][0]);
+        out.w2[p] = lanes(s[p][1]);
+        out.w3[p] = lanes(s[p][2]);
+        out.w4[p] = lanes(s[p][3]);
     }
     let given = match shapes {
         Some(g) => *g,
-        None => shape_products(c, n1, nm, ne),
+        None => shape_products(m.c, m.sag, next[0], next[1], next[2]),
     };
     for p in 0..2 {
         for q in 0..2 {
@@ -102,34 +93,85 @@ pub(in crate::integrator) unsafe fn update(
             out.e_c1[p][q] = given[4 + 2 * p + q];
             out.e_m[p][q] = given[8 + 2 * p + q];
         }
+        out.g3[p] = given[12 + p];
+        out.g4[p] = given[14 + p];
     }
     true
 }
 
-/// The twelve products of two pantographs' shapes alone for a step whose
-/// shapes are `n1`, `nm`, `ne` at its start, middle and end (`c`: the
-/// modes' 2ζω): φm_p·φ1_q, then φe_p·(c φ1_q), then φe_p·φm_q, each at
-/// `2p + q` of its four. The path computes them once per run
-/// ([`crate::path::PathShapes`]), this pass where it has not.
+/// Each pantograph's four sums with the new state (`avx2::Sums::add`) on
+/// its shapes at the next step's start, middle and end, `[point][p]`; the
+/// step after's φm and φe, `ahead` blocks on, prefetched where `PREFETCH`.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn two_sums<const PREFETCH: bool>(
+    z: &[Block],
+    zd: &[Block],
+    m: &Modal<2>,
+    [n1, nm, ne]: [[&[Block]; 2]; 3],
+    ahead: usize,
+) -> [[__m256d; 4]; 2] {
+    let nb = z.len();
+    let (zd, wc) = (&zd[..nb], &m.wc[..nb]);
+    let (n1, nm, ne) = (
+        [&n1[0][..nb], &n1[1][..nb]],
+        [&nm[0][..nb], &nm[1][..nb]],
+        [&ne[0][..nb], &ne[1][..nb]],
+    );
+    let h2 = _mm256_set1_pd(0.5 * m.h);
+    let mut s = [Sums::new(), Sums::new()];
+    for b in 0..nb {
+        let zn = ld(&z[b]);
+        let d = displacements(zn, ld(&zd[b]), &ld_wire(&wc[b]), h2);
+        for p in 0..2 {
+            // One prefetch per cache line (two blocks) of each shape.
+            if PREFETCH && b % 2 == 0 {
+                _mm_prefetch::<_MM_HINT_T0>(
+                    nm[p][b].as_ptr().wrapping_add(ahead * LANES).cast::<i8>(),
+                );
+                _mm_prefetch::<_MM_HINT_T0>(
+                    ne[p][b].as_ptr().wrapping_add(ahead * LANES).cast::<i8>(),
+                );
+            }
+            s[p].add(zn, &d, ld(&n1[p][b]), ld(&nm[p][b]), ld(&ne[p][b]));
+        }
+    }
+    let [a, b] = s;
+    [
+        [a.0[0], a.0[1], a.0[2], a.0[3]],
+        [b.0[0], b.0[1], b.0[2], b.0[3]],
+    ]
+}
+
+/// The sixteen products of two pantographs' shapes alone and with the sag
+/// terms for a step whose shapes are `n1`, `nm`, `ne` at its start, middle
+/// and end (`c`: the modes' 2ζω; `sag`: their sag terms): φm_p·φ1_q, then
+/// φe_p·(c φ1_q), then φe_p·φm_q, each at `2p + q` of its four, then φm_p·s3
+/// and φe_p·s4 at `12 + p` and `14 + p`. The path computes them once per
+/// run ([`crate::path::PathShapes`]), this pass where it has not.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn shape_products(
     c: &[Block],
+    sag: &[[Block; 2]],
     n1: [&[Block]; 2],
     nm: [&[Block]; 2],
     ne: [&[Block]; 2],
-) -> [f64; 12] {
+) -> [f64; 16] {
     let nb = c.len();
+    let sag = &sag[..nb];
     let (n1, nm, ne) = (
         [&n1[0][..nb], &n1[1][..nb]],
         [&nm[0][..nb], &nm[1][..nb]],
         [&ne[0][..nb], &ne[1][..nb]],
     );
     let zero = _mm256_setzero_pd();
-    // φm_p·φ1_q and φe_p·φm_q in one loop, φe_p·(c φ1_q) in another (each
-    // fits the registers).
+    // φm_p·φ1_q and φe_p·φm_q in one loop, φe_p·(c φ1_q) and the sag
+    // terms' in another (each fits the registers).
     let (mut m1, mut em) = ([[zero; 2]; 2], [[zero; 2]; 2]);
     for b in 0..nb {
         let v1 = [ld(&n1[0][b]), ld(&n1[1][b])];
@@ -142,7 +184,7 @@ pub(crate) unsafe fn shape_products(
             }
         }
     }
-    let mut ec1 = [[zero; 2]; 2];
+    let (mut ec1, mut g3, mut g4) = ([[zero; 2]; 2], [zero; 2], [zero; 2]);
     for b in 0..nb {
         let cb = ld(&c[b]);
         let cp1 = [
@@ -150,19 +192,24 @@ pub(crate) unsafe fn shape_products(
             _mm256_mul_pd(cb, ld(&n1[1][b])),
         ];
         let ve = [ld(&ne[0][b]), ld(&ne[1][b])];
+        let (s3, s4) = (ld(&sag[b][0]), ld(&sag[b][1]));
         for p in 0..2 {
             for q in 0..2 {
                 ec1[p][q] = _mm256_fmadd_pd(ve[p], cp1[q], ec1[p][q]);
             }
+            g3[p] = _mm256_fmadd_pd(ld(&nm[p][b]), s3, g3[p]);
+            g4[p] = _mm256_fmadd_pd(ve[p], s4, g4[p]);
         }
     }
-    let mut r = [0.0; 12];
+    let mut r = [0.0; 16];
     for p in 0..2 {
         for q in 0..2 {
             r[2 * p + q] = lanes(m1[p][q]);
             r[4 + 2 * p + q] = lanes(ec1[p][q]);
             r[8 + 2 * p + q] = lanes(em[p][q]);
         }
+        r[12 + p] = lanes(g3[p]);
+        r[14 + p] = lanes(g4[p]);
     }
     r
 }
