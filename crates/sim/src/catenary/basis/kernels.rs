@@ -146,8 +146,18 @@ fn column<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Blo
 
 /// [`column()`] with fused multiply–adds written as AVX2 intrinsics (the
 /// compiler's own vectorisation of the loop shuffles lanes): the same
-/// operations in the same order, so the same bits. Point p's sums go to
-/// `out[p · step]`, for the first `np` points.
+/// products added in the same order, so the same bits. Point p's sums go
+/// to `out[p · step]`, for the first `np` points.
+///
+/// The sums are held four points to a register, one register pair per
+/// mode of the block: per term two loads of the group's sines
+/// (contiguous) and four broadcasts of the block's coefficients for eight
+/// multiply–adds, against nine loads with a register per point (measured
+/// on an AMD EPYC, alternating: a path's evaluation 2–4 % faster at M = 100
+/// and 400, the same at M = 20, where the points' `sin_cos` is a quarter of
+/// it). The product of a sine and a coefficient is the same either way
+/// round, so each sum's value is; the registers are transposed into the
+/// points' blocks at the end.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
@@ -163,22 +173,38 @@ pub(super) unsafe fn column_avx2(
     np: usize,
 ) {
     use std::arch::x86_64::*;
+    const _: () = assert!(GROUP == 2 * LANES);
     let np = np.min(GROUP);
     if col.is_empty() || np == 0 {
         return;
     }
     assert!(sines.len() >= ((col.len() - 1) * stride + 1) * GROUP);
     assert!(out.len() > (np - 1) * step);
-    let mut a = [_mm256_setzero_pd(); GROUP];
+    // a[l][h]: mode l's sums at points 4h..4h + 4.
+    let mut a = [[_mm256_setzero_pd(); 2]; LANES];
     let s = sines.as_ptr();
     for (t, c) in col.iter().enumerate() {
-        // SAFETY: in bounds (checked above); unaligned loads.
-        let c = unsafe { _mm256_loadu_pd(c.as_ptr()) };
         let r = t * stride * GROUP;
-        for p in 0..GROUP {
-            let sp = unsafe { _mm256_broadcast_sd(&*s.add(r + p)) };
-            a[p] = _mm256_fmadd_pd(sp, c, a[p]);
+        // SAFETY: in bounds (checked above); unaligned loads.
+        let (lo, hi) = unsafe { (_mm256_loadu_pd(s.add(r)), _mm256_loadu_pd(s.add(r + LANES))) };
+        for l in 0..LANES {
+            let cl = _mm256_broadcast_sd(&c[l]);
+            a[l][0] = _mm256_fmadd_pd(cl, lo, a[l][0]);
+            a[l][1] = _mm256_fmadd_pd(cl, hi, a[l][1]);
         }
+    }
+    // Each half's 4 × 4 transposed: point 4h + q's block is lane q of
+    // the four modes' registers.
+    let mut blocks = [_mm256_setzero_pd(); GROUP];
+    for h in 0..2 {
+        let t0 = _mm256_unpacklo_pd(a[0][h], a[1][h]);
+        let t1 = _mm256_unpackhi_pd(a[0][h], a[1][h]);
+        let t2 = _mm256_unpacklo_pd(a[2][h], a[3][h]);
+        let t3 = _mm256_unpackhi_pd(a[2][h], a[3][h]);
+        blocks[LANES * h] = _mm256_permute2f128_pd::<0x20>(t0, t2);
+        blocks[LANES * h + 1] = _mm256_permute2f128_pd::<0x20>(t1, t3);
+        blocks[LANES * h + 2] = _mm256_permute2f128_pd::<0x31>(t0, t2);
+        blocks[LANES * h + 3] = _mm256_permute2f128_pd::<0x31>(t1, t3);
     }
     let o = out.as_mut_ptr();
     // A whole group's stores unrolled (the sums stay in registers); a
@@ -186,11 +212,11 @@ pub(super) unsafe fn column_avx2(
     // SAFETY (both): in bounds (checked above); a block is 4 f64.
     if np == GROUP {
         for p in 0..GROUP {
-            unsafe { _mm256_storeu_pd(o.add(p * step).cast(), a[p]) };
+            unsafe { _mm256_storeu_pd(o.add(p * step).cast(), blocks[p]) };
         }
     } else {
         for p in 0..np {
-            unsafe { _mm256_storeu_pd(o.add(p * step).cast(), a[p]) };
+            unsafe { _mm256_storeu_pd(o.add(p * step).cast(), blocks[p]) };
         }
     }
 }
