@@ -3,8 +3,9 @@
 //! which print each `f64` so that it reads back to the same bits, are
 //! equal), in every branch of the lane step — contact lost and regained,
 //! the monitors in lanes or (windows that differ) one by one,
-//! a pre-sag, stops, a series suspension, a start off the catenary and a
-//! run leaving it — and in groups that cannot go in lanes. (Runs that end
+//! a pre-sag, stops, a series suspension, active pantographs, a start off
+//! the catenary and a run leaving it — and in groups that cannot go in
+//! lanes. (Runs that end
 //! early in a batch, which a passive pantograph's cannot with valid input,
 //! are tested in `run/batch.rs`.)
 
@@ -89,6 +90,18 @@ fn batched_runs_match_single_runs() {
     let specs = variants(&fast, 4, |i, s| s.window.start = 0.3 + 0.2 * i as f64);
     check("windows", &specs, 1);
 
+    // Active pantographs, their gains varied (the actuator force in every
+    // stage and in the monitors).
+    let active = common::system("active");
+    let specs = variants(&active, 4, |i, s| {
+        let fb = s.pantographs[0].feedback.as_mut().unwrap();
+        fb.c1 = -40000.0 - 20000.0 * i as f64;
+        fb.c3 = 40000.0 + 20000.0 * i as f64;
+        fb.c2 = 50.0 * i as f64;
+        fb.c4 = -30.0 * i as f64;
+    });
+    check("active, gains", &specs, 1);
+
     // Starting off the catenary, and leaving it before the end.
     for start in [-20.0, 60.0] {
         let mut late = common::system("baseline");
@@ -107,11 +120,15 @@ fn batched_runs_match_single_runs() {
 
 #[test]
 fn groups_that_cannot_go_in_lanes_run_alone() {
-    // An active pantograph among passive ones; a different speed.
+    // An active pantograph among passive ones; one with an actuator lag
+    // among active ones; a different speed.
     let base = common::system("baseline");
     let mut specs = variants(&base, 4, |_, _| {});
     specs[1] = common::system("active");
     check("one active", &specs, 0);
+    let mut specs = variants(&common::system("active"), 4, |_, _| {});
+    specs[2].pantographs[0].feedback.as_mut().unwrap().lag = 0.01;
+    check("one lagging", &specs, 0);
     let specs = variants(&base, 4, |i, s| s.speed_kmh = 150.0 + i as f64);
     check("speeds", &specs, 0);
     // More modes than the lanes gain at.

@@ -33,8 +33,8 @@ use crate::lanes::{Lanes, Real, WIDTH};
 
 /// A plain two-mass pantograph's right-hand side
 /// ([`Pantograph::two_mass_rates`]) over any [`Real`]: one pantograph's,
-/// or several runs' lane by lane ([`crate::lanes`]), less the actuator
-/// force, which the caller gives.
+/// or several runs' lane by lane ([`crate::lanes`]), with its frame
+/// feedback's actuator force ([`TwoMassLaw::actuator`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TwoMassLaw<T> {
     head: LinkLaw<T>,
@@ -49,9 +49,29 @@ pub(crate) struct TwoMassLaw<T> {
     pub(crate) shoe_stiffness: T,
     inv_mass: [T; 2],
     total_mass: T,
+    /// Whether the pantograph is active (the same in every lane), and its
+    /// gains on y_1, ẏ_1, y_2, ẏ_2 (0 when passive).
+    pub(crate) active: bool,
+    gains: [T; 4],
 }
 
 impl<T: Real> TwoMassLaw<T> {
+    /// The actuator force F_act = −Σ g_k s_k of an active pantograph at
+    /// the state `s` (0 when passive), N: [`Pantograph::actuator_force`]'s
+    /// operations in its order.
+    #[inline(always)]
+    pub(crate) fn actuator(&self, s: &[T; 5]) -> T {
+        if !self.active {
+            return T::splat(0.0);
+        }
+        let g = &self.gains;
+        let mut acc = g[0] * s[0];
+        for k in 1..4 {
+            acc = acc + g[k] * s[k];
+        }
+        -acc
+    }
+
     /// The rates at the state `s` (`y_1, ẏ_1, y_2, ẏ_2, y_s`) under the
     /// contact force `contact_force` (N) and the actuator force `act` (N),
     /// with a stop `engaged` or not: the same operations on the same
@@ -86,11 +106,14 @@ impl<T: Real> TwoMassLaw<T> {
 
 impl TwoMassLaw<Lanes> {
     /// Lane `c` is `laws[c]`, or `None` where they differ in whether they
-    /// have a series suspension.
+    /// have a series suspension or are active.
     #[inline(always)]
     pub(crate) fn gather(laws: &[TwoMassLaw<f64>; WIDTH]) -> Option<Self> {
-        let has_series = laws[0].has_series;
-        if laws.iter().any(|l| l.has_series != has_series) {
+        let (has_series, active) = (laws[0].has_series, laws[0].active);
+        if laws
+            .iter()
+            .any(|l| l.has_series != has_series || l.active != active)
+        {
             return None;
         }
         macro_rules! l {
@@ -108,6 +131,8 @@ impl TwoMassLaw<Lanes> {
             shoe_stiffness: l!(shoe_stiffness),
             inv_mass: [l!(inv_mass[0]), l!(inv_mass[1])],
             total_mass: l!(total_mass),
+            active,
+            gains: [l!(gains[0]), l!(gains[1]), l!(gains[2]), l!(gains[3])],
         })
     }
 }
@@ -295,13 +320,8 @@ impl Pantograph {
         contact_force: f64,
         engaged: Stop,
     ) -> [f64; 5] {
-        let act = if self.active {
-            self.feedback_n(s, 2)
-        } else {
-            0.0
-        };
         let law = self.two_mass_law();
-        law.rates(s, contact_force, act, engaged != Stop::Free)
+        law.rates(s, contact_force, law.actuator(s), engaged != Stop::Free)
     }
 
     /// A plain two-mass pantograph's coefficients as a [`TwoMassLaw`].
@@ -317,6 +337,8 @@ impl Pantograph {
             shoe_stiffness: self.shoe_stiffness,
             inv_mass: [self.inv_mass[0], self.inv_mass[1]],
             total_mass: self.mass[0] + self.mass[1],
+            active: self.active,
+            gains: [self.gains[0], self.gains[1], self.gains[2], self.gains[3]],
         }
     }
 

@@ -33,7 +33,8 @@ pub fn groups_in_lanes() -> usize {
 /// Runs every system of `systems` with the options `opts`: the same
 /// reports as [`simulate`] of each, in order. Taken four at a time
 /// in lanes where they can be and gain by it (on x86-64 with AVX2 and
-/// FMA): one plain passive two-mass pantograph each, with the same start,
+/// FMA): one plain two-mass pantograph each (all passive, or all active
+/// without an actuator lag), with the same start,
 /// on the same catenary modes (systems built with [`System::with_modes`]
 /// from one [`crate::Modes`]), at most 512 of them, at the same speed,
 /// time step and duration, and nothing recorded but the metrics; one by
@@ -182,12 +183,12 @@ unsafe fn lanes_from_one(
         }
         match (&mut monitors, begun.contact) {
             (Some(monitors), Some((y, f))) => {
-                // (The actuator force of a passive pantograph, the only
-                // kind in lanes, is 0: `Pantograph::actuator_force`.)
+                // (The actuator force as `Pantograph::actuator_force`
+                // gives it: the lanes take no actuator lag.)
                 let t = k as f64 * first.time_step;
                 let at = (t, first.position(0, t));
-                let (uplift, none) = (y - Lanes::splat(begun.rest), Lanes::splat(0.0));
-                if monitors.observe(at, uplift, f, none) {
+                let uplift = y - Lanes::splat(begun.rest);
+                if monitors.observe(at, uplift, f, batch.actuator()) {
                     for (c, run) in runs.iter_mut().enumerate() {
                         run.monitor_mut().track_separation(t, f.0[c]);
                     }

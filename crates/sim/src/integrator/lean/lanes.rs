@@ -1,6 +1,6 @@
 //! The lean step for [`WIDTH`] runs at once, one per lane of the vector
-//! instructions ([`crate::lanes`]): runs of one plain passive two-mass
-//! pantograph each on one path (a search's candidates, which differ only
+//! instructions ([`crate::lanes`]): runs of one plain two-mass pantograph
+//! each (passive, or active without an actuator lag) on one path (a search's candidates, which differ only
 //! in their pantographs). One run's step is a chain of dependent
 //! operations with a fixed cost (the pantograph's four stages, the
 //! contact, the sums' lanes folded) beside its pass over the modes; in
@@ -76,6 +76,13 @@ impl LaneBatch {
         std::array::from_fn(|j| self.pant[j].0[c])
     }
 
+    /// The runs' actuator forces at their present states, N (0 for passive
+    /// pantographs).
+    #[inline(always)]
+    pub(crate) fn actuator(&self) -> Lanes {
+        self.law.actuator(&self.pant)
+    }
+
     /// Whether every value of the state is finite ([`crate::run::all_finite`]).
     pub(crate) fn all_finite(&self) -> bool {
         let all = self.z.iter().chain(&self.zd).chain(&self.pant);
@@ -92,13 +99,13 @@ impl LaneBatch {
 
 impl Lean {
     /// Whether this run's steps may go in lanes with others' and gain by
-    /// it: one plain passive two-mass pantograph, nothing else in the
-    /// state, and at most [`MAX_LANE_MODES`] modes.
+    /// it: one plain two-mass pantograph (passive, or active without an
+    /// actuator lag), nothing else in the state, and at most
+    /// [`MAX_LANE_MODES`] modes.
     pub(crate) fn lanes_fit(&self, sys: &System, state_len: usize) -> bool {
         self.plain
             && sys.pantographs.len() == 1
             && sys.uniform_states == 5
-            && sys.pantographs[0].gains().is_none()
             && state_len == self.off + 5
             && self.off == 2 * self.nb * LANES
             && self.nb * LANES <= MAX_LANE_MODES
@@ -240,7 +247,7 @@ impl Lean {
         let mut f = [[zero; 2]; 4];
         f[0][0] = begun.force;
         let k1 = if begun.contact.is_some() {
-            b.law.rates(&y0, f[0][0], zero, engaged)
+            b.law.rates(&y0, f[0][0], b.law.actuator(&y0), engaged)
         } else {
             [zero; 5]
         };
@@ -282,7 +289,7 @@ impl Lean {
         let compression = compression_of(law.uplift_force, law.shoe_stiffness, x[0], y_cat);
         let force = contact_force_of(compression);
         f[s][0] = force;
-        law.rates(x, force, zero, engaged)
+        law.rates(x, force, law.actuator(x), engaged)
     }
 
     /// The pass over the modes of step `k` for the batch with the stage
