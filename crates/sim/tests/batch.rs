@@ -20,6 +20,11 @@ use crate::common;
 /// Runs `specs` (one catenary) alone and as a batch, and checks the
 /// reports are the same and that `lanes` groups went in lanes.
 fn check(name: &str, specs: &[SystemSpec], lanes: usize) {
+    check_with(name, specs, lanes, &RunOptions::default());
+}
+
+/// [`check`] with the options `opts`.
+fn check_with(name: &str, specs: &[SystemSpec], lanes: usize, opts: &RunOptions) {
     let catenary = Catenary::from_spec(&specs[0].catenary, "catenary").unwrap();
     let modes = Arc::new(Modes::compute(&catenary).unwrap());
     let systems: Vec<System> = specs
@@ -27,13 +32,19 @@ fn check(name: &str, specs: &[SystemSpec], lanes: usize) {
         .map(|s| System::with_modes(s, modes.clone()).unwrap())
         .collect();
     let refs: Vec<&System> = systems.iter().collect();
-    let opts = RunOptions::default();
     let before = groups_in_lanes();
-    let batch = simulate_batch(&refs, &opts);
+    let batch = simulate_batch(&refs, opts);
     assert_eq!(groups_in_lanes() - before, lanes, "{name}: groups in lanes");
     assert_eq!(batch.len(), systems.len());
     for (i, (sys, b)) in systems.iter().zip(&batch).enumerate() {
-        let alone = format!("{:?}", simulate(sys, &opts).unwrap());
+        let report = simulate(sys, opts).unwrap();
+        if opts.statistics {
+            // (Statistics there to compare, with a support in the window.)
+            let st = report.pantographs[0].statistics.as_ref();
+            let uplift = st.and_then(|st| st.support_uplift_max);
+            assert!(uplift.is_some(), "{name}: run {i} has no support uplift");
+        }
+        let alone = format!("{report:?}");
         let together = format!("{:?}", b.as_ref().unwrap());
         assert_eq!(alone, together, "{name}: run {i}");
     }
@@ -101,6 +112,30 @@ fn batched_runs_match_single_runs() {
         fb.c4 = -30.0 * i as f64;
     });
     check("active, gains", &specs, 1);
+
+    // The statistics (EN 50317's samples and the uplift at the watched
+    // supports), with contact lost, with a pre-sag and stops, and with
+    // active pantographs.
+    let with_statistics = RunOptions {
+        statistics: true,
+        ..RunOptions::default()
+    };
+    let specs = variants(&fast, 4, |i, s| {
+        s.pantographs[0].uplift_force = 70.0 + 10.0 * i as f64;
+    });
+    check_with("statistics, 185 km/h", &specs, 1, &with_statistics);
+    let specs = variants(&modern, 4, |i, s| {
+        s.pantographs[0].stops = Some(StopsSpec {
+            lower: -0.001 - 0.002 * i as f64,
+            upper: 0.001 + 0.002 * i as f64,
+            ..Default::default()
+        });
+    });
+    check_with("statistics, modern", &specs, 1, &with_statistics);
+    let specs = variants(&active, 4, |i, s| {
+        s.pantographs[0].feedback.as_mut().unwrap().c3 = 40000.0 + 20000.0 * i as f64;
+    });
+    check_with("statistics, active", &specs, 1, &with_statistics);
 
     // Starting off the catenary, and leaving it before the end.
     for start in [-20.0, 60.0] {

@@ -37,8 +37,8 @@ pub fn groups_in_lanes() -> usize {
 /// without an actuator lag), with the same start,
 /// on the same catenary modes (systems built with [`System::with_modes`]
 /// from one [`crate::Modes`]), at most 512 of them, at the same speed,
-/// time step and duration, and nothing recorded but the metrics; one by
-/// one otherwise.
+/// time step and duration, and nothing recorded but the metrics and the
+/// statistics; one by one otherwise.
 pub fn simulate_batch(systems: &[&System], opts: &RunOptions) -> Vec<Result<RunReport, SimError>> {
     let mut out = Vec::with_capacity(systems.len());
     let mut chunks = systems.chunks_exact(WIDTH);
@@ -66,8 +66,7 @@ fn in_lanes(systems: [&System; WIDTH], opts: &RunOptions) -> Option<[RunReport; 
             && s.pantographs.len() == 1
             && s.pantographs[0].start_position == first.pantographs[0].start_position
     });
-    let recorded =
-        opts.history_every.is_some() || !opts.snapshot_times.is_empty() || opts.statistics;
+    let recorded = opts.history_every.is_some() || !opts.snapshot_times.is_empty();
     if !alike || recorded || !crate::arith::has_fma() || first.steps < 3 {
         return None;
     }
@@ -168,6 +167,8 @@ unsafe fn lanes_from_one(
         (&*y, &*st, *stop)
     });
     let mut batch = lean.gather(parts, law);
+    // The statistics' samples, run by run.
+    let recording = runs.iter().any(Run::records);
     // The monitors in lanes too, where their windows agree.
     let mut monitors = LaneMonitors::gather(runs.each_ref().map(Run::monitor));
     let mut k = 1;
@@ -193,6 +194,11 @@ unsafe fn lanes_from_one(
                         run.monitor_mut().track_separation(t, f.0[c]);
                     }
                 }
+                if recording {
+                    for (c, run) in runs.iter_mut().enumerate() {
+                        run.record_sample(t, at.1, f.0[c]);
+                    }
+                }
             }
             (Some(_), None) => {}
             (None, _) => {
@@ -201,6 +207,13 @@ unsafe fn lanes_from_one(
                     let pant = batch.pant_lane(c);
                     runs[c].observe_lane(systems[c], k, contact, begun.rest, &pant);
                 }
+            }
+        }
+        if recording {
+            // (Every step, on the catenary or not, as `Run::lean_observe`.)
+            let t = k as f64 * first.time_step;
+            for (c, run) in runs.iter_mut().enumerate() {
+                run.record_supports(t, |i| batch.modal(i, c));
             }
         }
         // SAFETY: this function runs with AVX2 and FMA.

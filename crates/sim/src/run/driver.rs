@@ -235,6 +235,31 @@ impl Run {
         self.reached = k;
     }
 
+    /// Whether the run records the statistics' samples.
+    pub(super) fn records(&self) -> bool {
+        self.recorder.is_some()
+    }
+
+    /// The statistics' sample at `t` (s) of the run's one pantograph at
+    /// `x` (m) with its compression (N), as [`Run::lean_observe`] records it
+    /// (a batch with its monitors in lanes).
+    #[inline(always)]
+    pub(super) fn record_sample(&mut self, t: f64, x: f64, compression: f64) {
+        if let Some(r) = self.recorder.as_mut() {
+            r.observe(0, t, x, compression);
+        }
+    }
+
+    /// The statistics' uplift at the watched supports at `t` (s), with
+    /// mode i's displacement `z(i)`, as [`Run::lean_observe`] takes it (a
+    /// batch, whose runs' modal states are in lanes).
+    #[inline(always)]
+    pub(super) fn record_supports(&mut self, t: f64, z: impl Fn(usize) -> f64) {
+        if let Some(r) = self.recorder.as_mut() {
+            r.observe_supports_by(t, z);
+        }
+    }
+
     /// The run goes on from step `k`'s start (a batch took the steps
     /// before).
     pub(super) fn resume_at(&mut self, k: usize) {

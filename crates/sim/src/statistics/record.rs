@@ -76,11 +76,19 @@ impl StatisticsRecorder {
     /// uplift at each watched support whose window holds `t`.
     #[inline]
     pub fn observe_supports(&mut self, t: f64, z: &[f64]) {
+        self.observe_supports_by(t, |i| z[i]);
+    }
+
+    /// [`StatisticsRecorder::observe_supports`] with mode i's displacement
+    /// `z(i)` (a batch's run in its lane: `crate::run::batch`): the same
+    /// sums in the same order.
+    #[inline(always)]
+    pub(crate) fn observe_supports_by(&mut self, t: f64, z: impl Fn(usize) -> f64) {
         for w in &mut self.supports {
             if t < w.from - TIME_EPS || t > w.to + TIME_EPS {
                 continue;
             }
-            let y: f64 = w.phi.iter().zip(z).map(|(f, z)| f * z).sum::<f64>() - w.rest;
+            let y: f64 = w.phi.iter().enumerate().map(|(i, f)| f * z(i)).sum::<f64>() - w.rest;
             if y > w.max.0 {
                 w.max = (y, t);
             }

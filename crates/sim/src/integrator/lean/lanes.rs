@@ -76,6 +76,12 @@ impl LaneBatch {
         std::array::from_fn(|j| self.pant[j].0[c])
     }
 
+    /// Run `c`'s displacement of mode `i`.
+    #[inline(always)]
+    pub(crate) fn modal(&self, i: usize, c: usize) -> f64 {
+        self.z[i].0[c]
+    }
+
     /// The runs' actuator forces at their present states, N (0 for passive
     /// pantographs).
     #[inline(always)]
