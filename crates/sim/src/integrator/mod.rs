@@ -9,8 +9,10 @@
 //! contact forces F_p φ_i(x_p) that the pantographs apply. So what a stage
 //! needs from the N modes is one number per pantograph, the wire
 //! displacement Σ φ_i z_i at its contact point. For one or two pantographs
-//! without slack droppers every stage's wire displacement is a combination
-//! of eleven dot products per pantograph taken at the step's start, so the
+//! without slack droppers every stage's wire displacement is one dot
+//! product per pantograph taken at the step's start (the shapes with the
+//! stage's displacement in closed form) plus the earlier stages' forces on
+//! products of shapes alone, which the path holds, so the
 //! pantographs' four stages are solved first and then **one** pass over the
 //! modes (four at a time, in [`Block`]s) forms the update and the next
 //! step's dot products (`integrator/onepass.rs`). The update there is RK4
@@ -45,8 +47,9 @@
 //! step after the next's shapes (`integrator/onepass/avx2.rs`,
 //! `prefetch`).
 //!
-//! Four such runs of a search (one plain passive two-mass pantograph each,
-//! on one path) can step together, one per lane of the AVX2 instructions
+//! Four such runs of a search (one plain two-mass pantograph each, all
+//! passive or all active without an actuator lag, on one path) can step
+//! together, one per lane of the AVX2 instructions
 //! (`integrator/lean/lanes.rs`, driven by [`crate::run::simulate_batch`]):
 //! the pantographs' stages and the contact once for the four, the pass
 //! mode by mode with each run in its lane, each lane the same operations
