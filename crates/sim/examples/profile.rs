@@ -1,7 +1,8 @@
 //! Runs the baseline a number of times, for profilers (perf, callgrind):
-//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|build|step|batch|whole] [SYSTEM]`
+//! `cargo run --release -p pancat-sim --example profile -- M REPS [modes|path|build|step|statistics|batch|whole] [SYSTEM]`
 //! (defaults 20, 100, whole, baseline.json) repeats the mode computation, the
-//! path's shapes, the time stepping (`batch`: of four candidates at once,
+//! path's shapes, the time stepping (`statistics`: with the filtered
+//! statistics; `batch`: of four candidates at once,
 //! [`pancat_sim::simulate_batch`], the time per run), or all of them, and prints the time per run of the fastest of 10
 //! batches and the average (`build`: the system from its spec with the
 //! modes given, as a search builds each candidate). SYSTEM is a file of `studies/systems/` (e.g.
@@ -44,6 +45,13 @@ fn main() {
                 }
                 "step" => {
                     acc += simulate(&sys, &RunOptions::default()).unwrap().pantographs[0].delta_f
+                }
+                "statistics" => {
+                    let opts = RunOptions {
+                        statistics: true,
+                        ..RunOptions::default()
+                    };
+                    acc += simulate(&sys, &opts).unwrap().pantographs[0].delta_f
                 }
                 "batch" => {
                     // Counted as one run each.
