@@ -51,7 +51,7 @@ pub(crate) struct TwoMassLaw<T> {
     total_mass: T,
     /// Whether the pantograph is active (the same in every lane), and its
     /// gains on y_1, ẏ_1, y_2, ẏ_2 (0 when passive).
-    pub(crate) active: bool,
+    active: bool,
     gains: [T; 4],
 }
 

@@ -26,7 +26,7 @@ pub(super) unsafe fn ld(b: &Block) -> __m256d {
 /// never faults, so the address may lie past the path's end (it is made
 /// with `wrapping_add` and never dereferenced).
 #[inline(always)]
-unsafe fn prefetch(b: &Block, ahead: usize) {
+pub(super) unsafe fn prefetch(b: &Block, ahead: usize) {
     // SAFETY: a prefetch does not access memory.
     unsafe {
         _mm_prefetch::<_MM_HINT_T0>(b.as_ptr().wrapping_add(ahead * LANES).cast::<i8>());

@@ -12,9 +12,9 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{displacements, forces, lanes, ld, ld_wire, rk4_block, Sums};
+use super::avx2::{displacements, forces, lanes, ld, ld_wire, prefetch, rk4_block, Sums};
 use super::{Modal, NextShapes, Reduction};
-use crate::catenary::basis::{Block, LANES};
+use crate::catenary::basis::Block;
 
 /// [`super::update`] for two pantographs: the update of (z, ż) by `h`
 /// with the stage forces `f`, and, with the next step's shapes, its dot
@@ -128,12 +128,8 @@ unsafe fn two_sums<const PREFETCH: bool>(
         for p in 0..2 {
             // One prefetch per cache line (two blocks) of each shape.
             if PREFETCH && b % 2 == 0 {
-                _mm_prefetch::<_MM_HINT_T0>(
-                    nm[p][b].as_ptr().wrapping_add(ahead * LANES).cast::<i8>(),
-                );
-                _mm_prefetch::<_MM_HINT_T0>(
-                    ne[p][b].as_ptr().wrapping_add(ahead * LANES).cast::<i8>(),
-                );
+                prefetch(&nm[p][b], ahead);
+                prefetch(&ne[p][b], ahead);
             }
             s[p].add(zn, &d, ld(&n1[p][b]), ld(&nm[p][b]), ld(&ne[p][b]));
         }
