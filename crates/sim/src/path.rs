@@ -20,7 +20,7 @@
 use std::sync::{Arc, Mutex};
 
 use crate::arith::MulAdd;
-use crate::catenary::basis::{Block, LANES};
+use crate::catenary::basis::{aligned, Aligned, Block, LANES};
 use crate::system::System;
 
 /// A run's path is evaluated whole (and cached) up to this size, bytes.
@@ -88,7 +88,7 @@ impl PathKey {
 #[derive(Debug)]
 pub struct PathShapes {
     key: PathKey,
-    data: Vec<Block>,
+    data: Aligned<Block>,
     /// With one pantograph, each step's products of shapes alone and with
     /// the modes' sag terms (the one-pass step's φm·φ1, φe·(cφ1), φe·φm,
     /// φm·s3, φe·s4: `integrator/onepass.rs`), summed as the step's pass
@@ -267,7 +267,7 @@ pub(crate) fn shared(sys: &System) -> Option<Arc<PathShapes>> {
     let points = 2 * sys.steps + 1;
     let n_p = sys.pantographs.len();
     let basis = sys.modes.basis();
-    let mut data = vec![[0.0; LANES]; points * n_p * basis.width()];
+    let mut data = aligned([0.0; LANES], points * n_p * basis.width());
     let mut xs = vec![0.0; points * n_p];
     let mut sines = vec![0.0; basis.scratch_len()];
     // (Reserved: a run allocates as often whatever its length.)
@@ -317,7 +317,7 @@ pub(crate) struct PathCursor {
     shared: Option<Arc<PathShapes>>,
     /// First point held in `chunk` (usize::MAX: none yet).
     first: usize,
-    chunk: Vec<Block>,
+    chunk: Aligned<Block>,
     xs: Vec<f64>,
     sines: Vec<f64>,
     /// Blocks per point (all pantographs).
@@ -331,10 +331,10 @@ impl PathCursor {
         let stride = sys.pantographs.len() * sys.modes.basis().width();
         let n_p = sys.pantographs.len();
         let (chunk, xs, sines) = if shared.is_some() {
-            (Vec::new(), Vec::new(), Vec::new())
+            (aligned([0.0; LANES], 0), Vec::new(), Vec::new())
         } else {
             (
-                vec![[0.0; LANES]; (CHUNK + 1) * stride],
+                aligned([0.0; LANES], (CHUNK + 1) * stride),
                 vec![0.0; (CHUNK + 1) * n_p],
                 vec![0.0; sys.modes.basis().scratch_len()],
             )
@@ -393,5 +393,40 @@ impl PathCursor {
     #[inline(always)]
     pub(crate) fn stride(&self) -> usize {
         self.stride
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The arrays the one pass reads start on cache lines, so that no
+    /// block straddles two ([`crate::catenary::basis::Aligned`]).
+    #[test]
+    fn the_hot_arrays_start_on_cache_lines() {
+        let spec = crate::reference::system("baseline").unwrap();
+        let sys = System::from_spec(&spec).unwrap();
+        let on_line = |p: *const Block| (p as usize).is_multiple_of(64);
+        let path = shared(&sys).unwrap();
+        let p = &sys.propagator;
+        for (what, at) in [
+            ("the path", path.data().as_ptr()),
+            ("the coefficients", p.blocks.as_ptr().cast()),
+            ("the wire coefficients", p.wire.as_ptr().cast()),
+            ("the sag terms", p.sag.as_ptr().cast()),
+            ("the damping", sys.damping.as_ptr()),
+            ("the stiffness", sys.stiffness.as_ptr()),
+            ("the sag forces", sys.sag_force.as_ptr()),
+        ] {
+            assert!(on_line(at), "{what} at {at:p}");
+        }
+        // A path held a chunk at a time.
+        let mut cursor = PathCursor::new(&sys);
+        cursor.shared = None;
+        cursor.chunk = aligned([0.0; LANES], (CHUNK + 1) * cursor.stride);
+        cursor.xs = vec![0.0; (CHUNK + 1) * sys.pantographs.len()];
+        cursor.sines = vec![0.0; sys.modes.basis().scratch_len()];
+        let points = cursor.step_points::<crate::arith::Plain>(&sys, 0).unwrap();
+        assert!(on_line(points.as_ptr()), "a chunk at {:p}", points.as_ptr());
     }
 }

@@ -6,7 +6,7 @@
 //! [`crate::system::ContactShapes`]. (The integrator takes the same values
 //! from the run's path instead: [`crate::path`].)
 
-use crate::catenary::basis::{blocks_for, Block, LANES};
+use crate::catenary::basis::{aligned, blocks_for, Aligned, Block, LANES};
 use crate::system::System;
 
 /// The kept modes' contact-wire shapes φ_i at every pantograph's position at
@@ -16,7 +16,7 @@ pub struct ContactShapes {
     blocks: usize,
     /// Blocks per pantograph: the shapes, then (pre-sag) the static shape.
     width: usize,
-    phi: Vec<Block>,
+    phi: Aligned<Block>,
     under: Vec<bool>,
     has_rest: bool,
     sines: Vec<f64>,
@@ -33,7 +33,7 @@ impl ContactShapes {
         ContactShapes {
             blocks,
             width,
-            phi: vec![[0.0; LANES]; sys.pantographs.len() * width],
+            phi: aligned([0.0; LANES], sys.pantographs.len() * width),
             under: vec![false; sys.pantographs.len()],
             has_rest: sys.modes.has_static_profile(),
             sines: vec![0.0; sys.modes.basis().scratch_len()],

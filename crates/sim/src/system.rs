@@ -25,7 +25,7 @@
 
 use std::sync::Arc;
 
-use crate::catenary::basis::{blocks_for, dot, Block, LANES};
+use crate::catenary::basis::{aligned, blocks_for, dot, Aligned, Block, LANES};
 use crate::catenary::slack::Slack;
 use crate::catenary::Modes;
 use crate::contact;
@@ -95,9 +95,9 @@ pub struct System {
     /// Legal but suspicious settings, in words.
     pub(crate) warnings: Vec<String>,
     /// Per mode, in blocks: ω_i², 2ζω_i and the sag load's modal force ω_i² z_sag,i.
-    pub(crate) stiffness: Vec<Block>,
-    pub(crate) damping: Vec<Block>,
-    pub(crate) sag_force: Vec<Block>,
+    pub(crate) stiffness: Aligned<Block>,
+    pub(crate) damping: Aligned<Block>,
+    pub(crate) sag_force: Aligned<Block>,
     /// RK4's step in closed form for these modes at `time_step` (set with
     /// it, by [`System::apply`]).
     pub(crate) propagator: crate::integrator::propagator::Propagator,
@@ -210,7 +210,7 @@ impl System {
             .map(|(k, z)| k * z)
             .collect();
         let blocks = |v: &[f64]| {
-            let mut b = vec![[0.0; LANES]; blocks_for(v.len())];
+            let mut b = aligned([0.0; LANES], blocks_for(v.len()));
             for (i, x) in v.iter().enumerate() {
                 b[i / LANES][i % LANES] = *x;
             }

@@ -33,6 +33,19 @@ pub const LANES: usize = 4;
 /// slices of blocks, padded with zeros past the last kept mode.
 pub type Block = [f64; LANES];
 
+/// Storage of the modal arrays the hot loops read, starting on a cache
+/// line (64 bytes), so that no block (32 bytes) straddles two lines: the
+/// processor takes two loads for a load that straddles lines, and the
+/// allocator gives plain vectors 16-byte alignment only, so that half the
+/// blocks of a plain vector may straddle (measured: a step at M = 100 15 %
+/// slower).
+pub type Aligned<T> = aligned_vec::AVec<T, aligned_vec::ConstAlign<64>>;
+
+/// `n` copies of `v` in [`Aligned`] storage.
+pub fn aligned<T: Clone>(v: T, n: usize) -> Aligned<T> {
+    aligned_vec::avec![[64]| v; n]
+}
+
 /// Number of blocks that hold `n` modes.
 pub fn blocks_for(n: usize) -> usize {
     n.div_ceil(LANES)
@@ -61,7 +74,7 @@ pub struct ContactBasis {
     width: usize,
     with_rest: bool,
     /// Block column b, term m at `cols[b * m_terms + m]`.
-    cols: Vec<Block>,
+    cols: Aligned<Block>,
     /// The same columns regrouped by parity, when every one has terms of
     /// one parity only (a symmetric layout).
     parity: Option<ParityLayout>,
@@ -82,7 +95,7 @@ struct ParityLayout {
     /// where its coefficients start in `cols` and how many terms it has.
     blocks: Vec<(usize, usize, usize)>,
     /// The regrouped blocks' coefficients, term by term.
-    cols: Vec<Block>,
+    cols: Aligned<Block>,
     /// Per output value (block b, lane l at b·LANES + l), where its first
     /// point's value is in the regrouped sums (point p's is `p·LANES`
     /// further); the padding's point to the zeros after the sums.
@@ -105,7 +118,7 @@ impl ParityLayout {
         let regrouped = by_parity[0].len().div_ceil(LANES) + by_parity[1].len().div_ceil(LANES);
         let mut layout = ParityLayout {
             blocks: Vec::new(),
-            cols: Vec::new(),
+            cols: aligned([0.0; LANES], 0),
             gather: vec![regrouped * GROUP * LANES; columns.len()],
         };
         for (q, slots) in by_parity.iter().enumerate() {
@@ -142,7 +155,7 @@ impl ContactBasis {
         let modes = amplitudes.ncols();
         let nb = blocks_for(modes);
         let width = nb + usize::from(rest.is_some());
-        let mut cols = vec![[0.0; LANES]; width * m_terms];
+        let mut cols = aligned([0.0; LANES], width * m_terms);
         for i in 0..modes {
             for m in 0..m_terms {
                 cols[(i / LANES) * m_terms + m][i % LANES] = amplitudes[(m_terms + m, i)];

@@ -20,7 +20,7 @@
 //! each side, the setting to use): droppers away from the pantograph
 //! slacken a little too, as the waves reach them.
 
-use crate::catenary::basis::{blocks_for, Block, LANES};
+use crate::catenary::basis::{aligned, blocks_for, Aligned, Block, LANES};
 use crate::catenary::Modes;
 
 /// The candidate droppers' data, in the order of [`crate::Catenary::droppers`].
@@ -35,7 +35,7 @@ pub struct Slack {
     /// Stiffnesses k, N/m.
     pub stiffness: Vec<f64>,
     /// ψ of every dropper in blocks: dropper d's are `psi[d·nb..(d + 1)·nb]`.
-    pub psi: Vec<Block>,
+    pub psi: Aligned<Block>,
     /// Blocks per dropper.
     pub blocks: usize,
 }
@@ -46,7 +46,7 @@ impl Slack {
         let within = modes.catenary.slack_within?;
         let tension = modes.dropper_tension.clone()?;
         let nb = blocks_for(modes.n_modes());
-        let mut psi = vec![[0.0; LANES]; nb * modes.catenary.droppers.len()];
+        let mut psi = aligned([0.0; LANES], nb * modes.catenary.droppers.len());
         for (d, dr) in modes.catenary.droppers.iter().enumerate() {
             for (i, v) in modes.dropper_shapes(dr.position).into_iter().enumerate() {
                 psi[d * nb + i / LANES][i % LANES] = v;

@@ -80,7 +80,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::arith::MulAdd;
-use crate::catenary::basis::{blocks_for, Block, LANES};
+use crate::catenary::basis::{aligned, blocks_for, Aligned, Block, LANES};
 use crate::pantograph::{Stop, MAX_STATES};
 use crate::path::{point_time, PathCursor};
 use crate::system::System;
@@ -144,7 +144,7 @@ pub struct Rk4 {
     /// Static wire displacement at each pantograph at the step's start, m.
     rest: Vec<f64>,
     /// Lane-wise partial sums of the next stage's wire displacements.
-    acc: Vec<Block>,
+    acc: Aligned<Block>,
     contacts: Vec<Option<(f64, f64)>>,
     /// Start, middle and end of the step.
     points: [StagePoint; 3],
@@ -152,7 +152,7 @@ pub struct Rk4 {
     /// The step's path point (start), or `None` off the run's time grid:
     /// then `own` holds the three points' shapes.
     at: Option<usize>,
-    own: Vec<Block>,
+    own: Aligned<Block>,
     own_sines: Vec<f64>,
     width: usize,
     /// Slack-dropper candidates (in the order of the stage's
@@ -160,7 +160,7 @@ pub struct Rk4 {
     /// lane-wise partial sums of the next stage's elongations.
     dwire: Vec<f64>,
     dforce: Vec<f64>,
-    dacc: Vec<Block>,
+    dacc: Aligned<Block>,
     /// The one-pass step's dot products ([`onepass`]) and the path point
     /// whose step they are for.
     red: onepass::Reduction,
@@ -236,17 +236,17 @@ impl Rk4 {
             force: vec![0.0; p],
             wire: vec![0.0; p],
             rest: vec![0.0; p],
-            acc: vec![[0.0; LANES]; p],
+            acc: aligned([0.0; LANES], p),
             contacts: vec![None; p],
             points: std::array::from_fn(|_| StagePoint::new(system)),
             path: PathCursor::new(system),
             at: None,
-            own: vec![[0.0; LANES]; 3 * p * width],
+            own: aligned([0.0; LANES], 3 * p * width),
             own_sines: vec![0.0; system.modes.basis().scratch_len()],
             width,
             dwire: vec![0.0; slack_droppers(system)],
             dforce: vec![0.0; slack_droppers(system)],
-            dacc: vec![[0.0; LANES]; slack_droppers(system)],
+            dacc: aligned([0.0; LANES], slack_droppers(system)),
             red: onepass::Reduction::default(),
             red_at: None,
             stage_forces: [[0.0; 2]; 4],

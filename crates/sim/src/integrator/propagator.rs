@@ -34,7 +34,7 @@
 //! [`Coefficients`] in the order of [`C`] and its [`WireCoefficients`] in
 //! the order of [`W`].
 
-use crate::catenary::basis::{Block, LANES};
+use crate::catenary::basis::{aligned, Aligned, Block, LANES};
 
 /// The coefficients of one block of modes, `[j][l]`: coefficient j
 /// ([`C`]) of the block's mode l.
@@ -168,13 +168,13 @@ pub(crate) fn common(h: f64) -> (f64, f64) {
 
 /// The coefficients of every mode for one time step, block by block (the
 /// padding modes' are 0).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(crate) struct Propagator {
-    pub(crate) blocks: Vec<Coefficients>,
+    pub(crate) blocks: Aligned<Coefficients>,
     /// The stages' displacements' coefficients, block by block.
-    pub(crate) wire: Vec<WireCoefficients>,
+    pub(crate) wire: Aligned<WireCoefficients>,
     /// Their sag terms, block by block: stage 3's, stage 4's.
-    pub(crate) sag: Vec<[Block; 2]>,
+    pub(crate) sag: Aligned<[Block; 2]>,
     /// The time step they are for, s.
     pub(crate) h: f64,
     /// W_3 e₂'s first entry, the same for every mode ([`common`]).
@@ -183,14 +183,24 @@ pub(crate) struct Propagator {
     pub(crate) w4zd: f64,
 }
 
+impl Default for Propagator {
+    /// No modes, for no time step (h = 0).
+    fn default() -> Self {
+        Propagator::new(&[], &[], &[], 0.0)
+    }
+}
+
 impl Propagator {
     /// The coefficients for the blocks of `k`, `c`, `q` (as the system
     /// holds them) and step `h`.
     pub(crate) fn new(k: &[Block], c: &[Block], q: &[Block], h: f64) -> Self {
         let zero = [0.0; LANES];
         let n = k.len();
-        let (mut blocks, mut wire, mut sag) =
-            (vec![[zero; 11]; n], vec![[zero; 4]; n], vec![[zero; 2]; n]);
+        let (mut blocks, mut wire, mut sag) = (
+            aligned([zero; 11], n),
+            aligned([zero; 4], n),
+            aligned([zero; 2], n),
+        );
         for b in 0..n {
             for l in 0..LANES {
                 // (The padding modes' coefficients stay 0.)

@@ -67,10 +67,21 @@ pub(super) fn after_step(
 }
 
 /// Whether a contact's wire displacement `y_cat` (m) and compression
-/// (N) are within any representable physics ([`DIVERGENCE_LIMIT`]).
+/// (N) are within any representable physics ([`DIVERGENCE_LIMIT`]; a NaN
+/// is not).
+///
+/// The wire displacement's test compares its magnitude's bits as an
+/// integer (positive floats order as their bits; ∞ and NaN lie above the
+/// limit's). The two tests are then of different kinds, and the compiler
+/// does not pair them into one 16-byte load of a contact stored as two
+/// 8-byte values just before: the processor cannot forward those stores
+/// to such a load, and waits for them (seen in one build of the lean
+/// step, at 5 % of a step at M = 20).
 #[inline(always)]
 pub(super) fn within_limits(y_cat: f64, compression: f64) -> bool {
-    compression.abs() <= DIVERGENCE_LIMIT && y_cat.abs() <= DIVERGENCE_LIMIT
+    const MAGNITUDE: u64 = !(1 << 63);
+    compression.abs() <= DIVERGENCE_LIMIT
+        && (y_cat.to_bits() & MAGNITUDE) <= DIVERGENCE_LIMIT.to_bits()
 }
 
 /// After step `k` of `steps`: whether the whole state is checked for
@@ -105,5 +116,38 @@ fn non_finite_name(sys: &System, i: usize) -> String {
             format!("{} velocity", names[k / 2])
         };
         format!("pantographs[{p}].{what}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_limits_hold_both_values_to_the_same_rule() {
+        let above = f64::from_bits(DIVERGENCE_LIMIT.to_bits() + 1);
+        let cases = [
+            (0.0, true),
+            (-0.0, true),
+            (1.5e-3, true),
+            (-7.0, true),
+            (DIVERGENCE_LIMIT, true),
+            (-DIVERGENCE_LIMIT, true),
+            (above, false),
+            (-above, false),
+            (f64::INFINITY, false),
+            (f64::NEG_INFINITY, false),
+            (f64::NAN, false),
+            (-f64::NAN, false),
+        ];
+        for (v, within) in cases {
+            assert_eq!(within_limits(v, 1.0), within, "wire displacement {v}");
+            assert_eq!(within_limits(1.0, v), within, "compression {v}");
+            assert_eq!(
+                within_limits(v, v),
+                within,
+                "wire displacement and compression {v}"
+            );
+        }
     }
 }

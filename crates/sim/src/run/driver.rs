@@ -9,6 +9,7 @@ use super::checks::{after_step, diverged};
 use super::{lower_masses, observe_sample, observe_sample_at, snapshot, window};
 use super::{RunOptions, RunReport, RunStatus};
 use super::{SimError, MAX_HISTORY_BYTES};
+use crate::catenary::basis::Aligned;
 use crate::integrator::{Lean, LeanStep, Rk4};
 use crate::metrics::{ContactMetrics, ContactMonitor};
 use crate::observe::{ContactSample, Observer};
@@ -26,7 +27,7 @@ pub(super) struct Run {
     monitors: Vec<ContactMonitor>,
     recorder: Option<StatisticsRecorder>,
     rk4: Rk4,
-    y: Vec<f64>,
+    y: Aligned<f64>,
     stops: Vec<Stop>,
     phi: Vec<f64>,
     last_contacts: Vec<Option<(f64, f64)>>,
@@ -103,7 +104,7 @@ impl Run {
             monitors,
             recorder,
             rk4,
-            y: sys.initial_state(),
+            y: Aligned::from_slice(64, &sys.initial_state()),
             stops: vec![Stop::Free; n_p],
             phi: vec![0.0; sys.n_modes()],
             last_contacts: vec![None; n_p],

@@ -25,7 +25,7 @@
 use std::arch::x86_64::*;
 
 use super::{along, rk4_update, Lean, LeanStep};
-use crate::catenary::basis::{Block, LANES};
+use crate::catenary::basis::{Aligned, Block, LANES};
 use crate::contact::{compression_of, contact_force_of};
 use crate::integrator::onepass::avx2::{displacements, rk4_values, Sums};
 use crate::integrator::onepass::{Reduction, WireSums};
@@ -48,8 +48,8 @@ pub(crate) const MAX_LANE_MODES: usize = 512;
 /// The state of [`WIDTH`] runs between two lean steps, lane by lane.
 pub(crate) struct LaneBatch {
     /// Modal displacements and velocities, mode by mode (padded to whole blocks).
-    z: Vec<Lanes>,
-    zd: Vec<Lanes>,
+    z: Aligned<Lanes>,
+    zd: Aligned<Lanes>,
     /// The pantographs' states `y_1, ẏ_1, y_2, ẏ_2, y_s`.
     pant: [Lanes; 5],
     /// The sums over the modes at the step's start.
@@ -91,13 +91,18 @@ impl LaneBatch {
 
     /// Whether every value of the state is finite ([`crate::run::all_finite`]).
     pub(crate) fn all_finite(&self) -> bool {
-        let all = self.z.iter().chain(&self.zd).chain(&self.pant);
+        let all = self.z.iter().chain(self.zd.iter()).chain(&self.pant);
         all.map(|v| &v.0[..]).all(crate::run::all_finite)
     }
 
     /// The state's decayed values flushed to zero ([`crate::run::flush_decayed`]).
     pub(crate) fn flush_decayed(&mut self) {
-        for v in self.z.iter_mut().chain(&mut self.zd).chain(&mut self.pant) {
+        for v in self
+            .z
+            .iter_mut()
+            .chain(self.zd.iter_mut())
+            .chain(&mut self.pant)
+        {
             crate::run::flush_decayed(&mut v.0);
         }
     }
@@ -137,8 +142,8 @@ impl Lean {
         let n = self.nb * LANES;
         let mode = |i: usize| Lanes::from_fn(|c| runs[c].0[i]);
         LaneBatch {
-            z: (0..n).map(mode).collect(),
-            zd: (n..2 * n).map(mode).collect(),
+            z: Aligned::from_iter(64, (0..n).map(mode)),
+            zd: Aligned::from_iter(64, (n..2 * n).map(mode)),
             pant: std::array::from_fn(|j| mode(self.off + j)),
             sums: WireSums::gather(std::array::from_fn(|c| runs[c].1.red.sums(0))),
             stops: runs.map(|r| r.2),
