@@ -18,9 +18,11 @@
 //! step's dot products (`integrator/onepass.rs`). The update there is RK4
 //! in closed form (`integrator/propagator.rs`): for a linear oscillator
 //! one RK4 step is a fixed linear map of the step's start and of the four
-//! stages' forcings, whose thirteen coefficients per mode are computed
-//! once per time step, so a mode takes 15 multiply–adds with no chain of
-//! dependent stages, against 25 in a chain of four. Slack droppers,
+//! stages' forcings, computed once per time step: its forcing weights are
+//! the stages' displacement coefficients the dot products use anyway, so a
+//! mode reads eight coefficients of its own and two of those, and takes 13
+//! multiply–adds for one pantograph with no chain of dependent stages,
+//! against 25 in a chain of four (model revision 6). Slack droppers,
 //! three or more pantographs and steps off the run's grid take the
 //! stage-by-stage passes instead (`integrator/stages.rs`): one pass per stage, which
 //! evaluates the stage's modal accelerations, adds them into the update,

@@ -31,7 +31,7 @@
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
 
-use super::propagator::{Coefficients, WireCoefficients, C, W};
+use super::propagator::{Coefficients, ForceScales, WireCoefficients, C, F as S, W};
 use crate::arith::MulAdd;
 use crate::catenary::basis::{Block, LANES};
 use crate::lanes::{Lanes, Real, WIDTH};
@@ -341,9 +341,8 @@ pub(crate) struct Modal<'a, const NP: usize> {
     pub(crate) wc: &'a [WireCoefficients],
     pub(crate) sag: &'a [[Block; 2]],
     pub(crate) h: f64,
-    /// The two coefficients the same for every mode (`Propagator::w3z`, `w4zd`).
-    pub(crate) w3z: f64,
-    pub(crate) w4zd: f64,
+    /// The stage forces' scales for that step.
+    pub(crate) scales: ForceScales,
     pub(crate) c: &'a [Block],
     /// Shapes at a step's start, middle and end.
     pub(crate) p1: [&'a [Block]; NP],
@@ -406,7 +405,8 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         &m.sag[..nb],
     );
     debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
-    let f: [[f64; NP]; 4] = std::array::from_fn(|s| std::array::from_fn(|p| f[s][p]));
+    let f = m.scales.scale(f, NP);
+    let f: [[f64; NP]; 5] = std::array::from_fn(|s| std::array::from_fn(|p| f[s][p]));
     let mut sums = Sums::<NP>::new();
     let (nm, ne) = match next {
         Some((a, b)) => (a, b),
@@ -419,8 +419,7 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
         let p1: [Block; NP] = std::array::from_fn(|p| m.p1[p][b]);
         let pm: [Block; NP] = std::array::from_fn(|p| m.pm[p][b]);
         let pe: [Block; NP] = std::array::from_fn(|p| m.pe[p][b]);
-        let co = (&m.p[b], m.w3z, m.w4zd);
-        let (zn, zdn) = closed_form::<F, NP>(co, zb, zdb, &f, [&p1, &pm, &pm, &pe]);
+        let (zn, zdn) = closed_form::<F, NP>((&m.p[b], &wc[b]), zb, zdb, &f, [&p1, &pm, &pe]);
         z[b] = zn;
         zd[b] = zdn;
         if with_next {
@@ -434,40 +433,48 @@ pub(crate) fn update<F: MulAdd, const NP: usize>(
 }
 
 /// One block's RK4 step in closed form (`super::propagator`): the new
-/// (z, ż) from the block's coefficients `co` with the two every mode
-/// shares, its (z, ż) and the stage
-/// forces `f` (stage s, pantograph p) on the stages' shapes `shapes[s][p]`.
-/// Each stage's forcing is its pantographs' forces on their shapes,
-/// pantograph 0 first; the terms are added from the sag load's up, in the
-/// order of [`C`]. The AVX2 forms (`avx2::closed_form`) take the same
-/// operations in the same order.
+/// (z, ż) from the block's coefficients and wire coefficients `co`, its
+/// (z, ż) and the scaled stage forces `f` (`super::propagator::F`, stage
+/// s, pantograph p) on the shapes at the step's start, middle and end
+/// (`shapes[i][p]`): the propagator's module docs' sums, term by term in
+/// their order, each pantograph's in turn. The AVX2 form
+/// (`avx2::rk4_values`) takes the same operations in the same order.
 #[inline(always)]
 fn closed_form<F: MulAdd, const NP: usize>(
-    (co, w3z, w4zd): (&Coefficients, f64, f64),
+    (co, wc): (&Coefficients, &WireCoefficients),
     z: Block,
     zd: Block,
-    f: &[[f64; NP]; 4],
-    shapes: [&[Block; NP]; 4],
+    f: &[[f64; NP]; 5],
+    [p1, pm, pe]: [&[Block; NP]; 3],
 ) -> (Block, Block) {
-    let u: [Block; 4] = std::array::from_fn(|s| {
-        let mut u: Block = std::array::from_fn(|l| f[s][0] * shapes[s][0][l]);
-        for p in 1..NP {
-            u = F::scale_add(f[s][p], shapes[s][p], u);
-        }
-        u
-    });
     let ma = F::mul_add_block;
-    let zn = ma(co[C::R11], z, co[C::QZ]);
-    let zn = ma(co[C::R12], zd, zn);
-    let zn = ma(co[C::W1Z], u[0], zn);
-    let zn = ma(co[C::W2Z], u[1], zn);
-    let zn = F::scale_add(w3z, u[2], zn);
-    let zdn = ma(co[C::R21], z, co[C::QZD]);
-    let zdn = ma(co[C::R22], zd, zdn);
-    let zdn = ma(co[C::W1ZD], u[0], zdn);
-    let zdn = ma(co[C::W2ZD], u[1], zdn);
-    let zdn = ma(co[C::W3ZD], u[2], zdn);
-    let zdn = F::scale_add(w4zd, u[3], zdn);
+    let splat = |v: f64| [v; LANES];
+    let (s3zd, s4zd) = (wc[W::S3ZD], wc[W::S4ZD]);
+    let mut u1: Block = std::array::from_fn(|l| f[S::F1][0] * p1[0][l]);
+    for p in 1..NP {
+        u1 = F::scale_add(f[S::F1][p], p1[p], u1);
+    }
+    let mut zn = ma(co[C::R11], z, co[C::QZ]);
+    zn = ma(co[C::R12], zd, zn);
+    zn = ma(s4zd, u1, zn);
+    for p in 0..NP {
+        let weight = ma(s3zd, splat(f[S::F2][p]), splat(f[S::F3Z][p]));
+        zn = ma(weight, pm[p], zn);
+    }
+    let mut zdn = ma(co[C::R21], z, co[C::QZD]);
+    zdn = ma(co[C::R22], zd, zdn);
+    zdn = ma(co[C::T4ZD], u1, zdn);
+    for p in 0..NP {
+        let weight = ma(
+            co[C::T3ZD],
+            splat(f[S::F2][p]),
+            mul(s3zd, splat(f[S::F3ZD][p])),
+        );
+        zdn = ma(weight, pm[p], zdn);
+    }
+    for p in 0..NP {
+        zdn = F::scale_add(f[S::F4][p], pe[p], zdn);
+    }
     (zn, zdn)
 }
 
@@ -568,8 +575,7 @@ pub(super) fn modal_view<'a, const NP: usize>(
         wc: &sys.propagator.wire[..nb],
         sag: &sys.propagator.sag[..nb],
         h: sys.propagator.h,
-        w3z: sys.propagator.w3z,
-        w4zd: sys.propagator.w4zd,
+        scales: sys.propagator.scales,
         c: &sys.damping[..nb],
         p1: std::array::from_fn(|p| view(points[0], p)),
         pm: std::array::from_fn(|p| view(points[1], p)),

@@ -6,16 +6,14 @@
 //! (z, ż)⁺ = R (z, ż) + Σ_s W_s e₂ (q + G_s),
 //!
 //! with Z = hA, A = [[0, 1], [−k, −c]], R = I + Z + Z²/2 + Z³/6 + Z⁴/24,
-//! W_1 = h/6 (I + Z + Z²/2 + Z³/4), W_2 = h/6 (2I + Z + Z²/2),
-//! W_3 = h/6 (2I + Z), W_4 = h/6 I (expand k_1..k_4 of the stages in the
-//! forcings). It is the same method as the stage-by-stage RK4, so the two
-//! agree to rounding; per mode and step it takes 15 multiply–adds where
-//! the stages take 25, and no chain of dependent stages. Two of the
-//! coefficients are the same for every mode (W_3 e₂'s and W_4 e₂'s first
-//! entries h²/6 and 0, W_4 e₂'s second h/6), so a mode's table holds
-//! eleven.
+//! W_1 = h/6 T₄, W_2 = h/3 T₃, W_3 = h/3 (I + Z/2), W_4 = h/6 I (expand
+//! k_1..k_4 of the stages in the forcings), where T₃ = I + Z/2 + Z²/4 and
+//! T₄ = I + Z + Z²/2 + Z³/4 are the maps of (z, ż) to stage 3's and stage
+//! 4's states. It is the same method as the stage-by-stage RK4, so the two
+//! agree to rounding.
 //!
-//! The stages' own displacements are linear in the same quantities:
+//! The stages' own displacements are the first rows of T₃ and T₄ applied
+//! to the same quantities:
 //!
 //! ```text
 //! z₂ = z + h/2 ż
@@ -26,24 +24,43 @@
 //!
 //! So the wire height each stage needs is one dot product of the shapes
 //! with a combination of (z, ż) per mode, whose coefficients
-//! ([`WireCoefficients`], [`W`]) and sag terms are set with the step too.
+//! ([`WireCoefficients`], [`W`]: S3Z, S3ZD, S4Z, S4ZD) and sag terms are
+//! set with the step too. The same numbers weight the forcings: W_1 e₂'s
+//! first entry is h/6 S4ZD, W_2 e₂'s h/3 S3ZD and W_3 e₂'s second
+//! 2/3 S3ZD (W_3 e₂'s first entry h²/6 and W_4 e₂'s second h/6 are every
+//! mode's, W_4 e₂'s first 0). With the stage forces scaled once per step
+//! ([`ForceScales`]), a mode's step reads eight coefficients of its own
+//! ([`C`]) and two of its wire coefficients, and takes 13 multiply–adds
+//! for one pantograph:
+//!
+//! ```text
+//! u₁ = (h/6 F₁) φ₁
+//! z⁺ = R11 z + R12 ż + QZ + S4ZD u₁ + (S3ZD (h/3 F₂) + h²/6 F₃) φm
+//! ż⁺ = R21 z + R22 ż + QZD + T4ZD u₁ + (T3ZD (h/3 F₂) + S3ZD (2/3 F₃)) φm
+//!      + (h/6 F₄) φe
+//! ```
+//!
+//! (T4ZD, T3ZD: T₄'s and T₃'s second diagonal entries; each pantograph's
+//! term in turn, pantograph 0's first, where there are two.)
 //!
 //! [`Propagator`] holds the per-mode coefficients of one time step, in
 //! blocks of [`LANES`] modes, for the one-pass steps (`super::onepass`, its
 //! AVX2 form and the runs in lanes): a new one-pass form reads its block's
 //! [`Coefficients`] in the order of [`C`] and its [`WireCoefficients`] in
-//! the order of [`W`].
+//! the order of [`W`], and takes the forces as [`ForceScales::scale`]
+//! gives them.
 
 use crate::catenary::basis::{aligned, Aligned, Block, LANES};
+use crate::lanes::Real;
 
 /// The coefficients of one block of modes, `[j][l]`: coefficient j
 /// ([`C`]) of the block's mode l.
-pub(crate) type Coefficients = [Block; 11];
+pub(crate) type Coefficients = [Block; 8];
 
 /// Where each coefficient sits in [`Coefficients`]: R's four entries, the
-/// sag load's terms in z and ż, and W_s e₂'s entries (`W1Z`: stage 1's in
-/// z) but those the same for every mode ([`Propagator::w3z`],
-/// [`Propagator::w4zd`]; stage 4's in z is 0).
+/// sag load's terms in z and ż, and T₄'s and T₃'s second diagonal entries
+/// (the forcings' other weights are the wire coefficients' or every
+/// mode's: module docs).
 pub(crate) struct C;
 
 impl C {
@@ -53,11 +70,66 @@ impl C {
     pub(crate) const R22: usize = 3;
     pub(crate) const QZ: usize = 4;
     pub(crate) const QZD: usize = 5;
-    pub(crate) const W1Z: usize = 6;
-    pub(crate) const W2Z: usize = 7;
-    pub(crate) const W1ZD: usize = 8;
-    pub(crate) const W2ZD: usize = 9;
-    pub(crate) const W3ZD: usize = 10;
+    pub(crate) const T4ZD: usize = 6;
+    pub(crate) const T3ZD: usize = 7;
+}
+
+/// Stage forces scaled as the closed form takes them, per step
+/// ([`ForceScales::scale`]): `[s][p]` for pantograph p.
+pub(crate) struct F;
+
+impl F {
+    /// h/6 F₁, on φ₁ (weighted by S4ZD and T4ZD).
+    pub(crate) const F1: usize = 0;
+    /// h/3 F₂, on φm (weighted by S3ZD and T3ZD).
+    pub(crate) const F2: usize = 1;
+    /// h²/6 F₃, on φm (z's weight, every mode's).
+    pub(crate) const F3Z: usize = 2;
+    /// 2/3 F₃, on φm (ż's weight S3ZD).
+    pub(crate) const F3ZD: usize = 3;
+    /// h/6 F₄, on φe (ż's weight, every mode's).
+    pub(crate) const F4: usize = 4;
+}
+
+/// The scales of the stage forces for step h ([`F`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct ForceScales {
+    h6: f64,
+    h3: f64,
+    h26: f64,
+}
+
+impl ForceScales {
+    /// For step `h` (s).
+    pub(crate) fn new(h: f64) -> Self {
+        let h6 = h / 6.0;
+        ForceScales {
+            h6,
+            h3: h / 3.0,
+            h26: h6 * h,
+        }
+    }
+
+    /// The scales in the order of [`F`] (F₃'s twice).
+    #[inline(always)]
+    pub(crate) fn factors(&self) -> [f64; 5] {
+        [self.h6, self.h3, self.h26, 2.0 / 3.0, self.h6]
+    }
+
+    /// The stage forces `f` (stage s, pantograph p: `f[s][p]`, N) of the
+    /// first `n_p` pantographs scaled in the order of [`F`] (the others 0).
+    #[inline(always)]
+    pub(crate) fn scale<T: Real>(&self, f: &[[T; 2]; 4], n_p: usize) -> [[T; 2]; 5] {
+        let zero = T::splat(0.0);
+        let mut out = [[zero; 2]; 5];
+        let k = self.factors();
+        for p in 0..n_p {
+            for (s, stage) in [0, 1, 2, 2, 3].into_iter().enumerate() {
+                out[s][p] = T::splat(k[s]) * f[stage][p];
+            }
+        }
+        out
+    }
 }
 
 /// The coefficients of the stages' displacements of one block of modes,
@@ -75,13 +147,13 @@ impl W {
     pub(crate) const S4ZD: usize = 3;
 }
 
-/// One mode's coefficients: its table ([`C`]), the two that are the
-/// same for every mode, its stages' displacements' terms ([`W`]) and
-/// their sag terms (stage 3's, stage 4's).
+/// One mode's coefficients: its table ([`C`]), its stages' displacements'
+/// terms ([`W`]) and their sag terms (stage 3's, stage 4's), and (for the
+/// tests) W_s e₂ for each stage s as [`mode`] expands them.
 pub(crate) struct ModeCoefficients {
-    pub(crate) table: [f64; 11],
-    pub(crate) w3z: f64,
-    pub(crate) w4zd: f64,
+    pub(crate) table: [f64; 8],
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) forcing: [[f64; 2]; 4],
     pub(crate) wire: [f64; 4],
     pub(crate) sag: [f64; 2],
 }
@@ -121,6 +193,8 @@ pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> ModeCoefficients {
     let z4 = mul(&z3, &z);
     let p = [[[1.0, 0.0], [0.0, 1.0]], z, z2, z3, z4];
     let r = series(&p, [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0]);
+    let t3 = series(&p, [1.0, 0.5, 0.25, 0.0, 0.0]);
+    let t4 = series(&p, [1.0, 1.0, 0.5, 0.25, 0.0]);
     let h6 = h / 6.0;
     let w = [
         series(&p, [h6, h6, 0.5 * h6, 0.25 * h6, 0.0]),
@@ -131,18 +205,15 @@ pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> ModeCoefficients {
     // The forcings enter ż only: each W_s's second column.
     let wz: f64 = w.iter().map(|m| m[0][1]).sum();
     let wzd: f64 = w.iter().map(|m| m[1][1]).sum();
-    let mut out = [0.0; 11];
+    let mut out = [0.0; 8];
     out[C::R11] = r[0][0];
     out[C::R12] = r[0][1];
     out[C::R21] = r[1][0];
     out[C::R22] = r[1][1];
     out[C::QZ] = wz * q;
     out[C::QZD] = wzd * q;
-    out[C::W1Z] = w[0][0][1];
-    out[C::W2Z] = w[1][0][1];
-    out[C::W1ZD] = w[0][1][1];
-    out[C::W2ZD] = w[1][1][1];
-    out[C::W3ZD] = w[2][1][1];
+    out[C::T4ZD] = t4[1][1];
+    out[C::T3ZD] = t3[1][1];
     let (h2, h3) = (h * h, h * h * h);
     let mut wire = [0.0; 4];
     wire[W::S3Z] = 1.0 - 0.25 * h2 * k;
@@ -151,19 +222,10 @@ pub(crate) fn mode(k: f64, c: f64, q: f64, h: f64) -> ModeCoefficients {
     wire[W::S4ZD] = h - 0.5 * h2 * c + 0.25 * h3 * (c * c - k);
     ModeCoefficients {
         table: out,
-        w3z: w[2][0][1],
-        w4zd: w[3][1][1],
+        forcing: std::array::from_fn(|s| [w[s][0][1], w[s][1][1]]),
         wire,
         sag: [0.25 * h2 * q, 0.5 * h2 * q * (1.0 - 0.5 * h * c)],
     }
-}
-
-/// The coefficients the same for every mode at step `h` (s): W_3 e₂'s
-/// first entry h/6 · h and W_4 e₂'s second h/6, as [`mode`] computes them
-/// (the test `the_common_coefficients_are_every_modes`).
-pub(crate) fn common(h: f64) -> (f64, f64) {
-    let h6 = h / 6.0;
-    (h6 * h, h6)
 }
 
 /// The coefficients of every mode for one time step, block by block (the
@@ -177,10 +239,8 @@ pub(crate) struct Propagator {
     pub(crate) sag: Aligned<[Block; 2]>,
     /// The time step they are for, s.
     pub(crate) h: f64,
-    /// W_3 e₂'s first entry, the same for every mode ([`common`]).
-    pub(crate) w3z: f64,
-    /// W_4 e₂'s second entry, the same for every mode ([`common`]).
-    pub(crate) w4zd: f64,
+    /// The stage forces' scales for that step.
+    pub(crate) scales: ForceScales,
 }
 
 impl Default for Propagator {
@@ -197,7 +257,7 @@ impl Propagator {
         let zero = [0.0; LANES];
         let n = k.len();
         let (mut blocks, mut wire, mut sag) = (
-            aligned([zero; 11], n),
+            aligned([zero; 8], n),
             aligned([zero; 4], n),
             aligned([zero; 2], n),
         );
@@ -208,7 +268,6 @@ impl Propagator {
                     continue;
                 }
                 let m = mode(k[b][l], c[b][l], q[b][l], h);
-                debug_assert_eq!((m.w3z, m.w4zd), common(h));
                 for (j, v) in m.table.into_iter().enumerate() {
                     blocks[b][j][l] = v;
                 }
@@ -220,14 +279,12 @@ impl Propagator {
                 }
             }
         }
-        let (w3z, w4zd) = common(h);
         Propagator {
             blocks,
             wire,
             sag,
             h,
-            w3z,
-            w4zd,
+            scales: ForceScales::new(h),
         }
     }
 }
@@ -256,13 +313,30 @@ mod tests {
         )
     }
 
+    /// The closed form's weights of the forcings are the wire coefficients
+    /// and T₃'s and T₄'s second diagonal entries, scaled (module docs), to
+    /// rounding; the ones every mode shares are exact.
     #[test]
-    fn the_common_coefficients_are_every_modes() {
+    fn the_forcing_weights_are_the_wire_coefficients() {
         for h in [1e-4, 1e-3, 2.5e-3, 0.01] {
             for w in [0.5, 10.0, 300.0, 2000.0] {
                 for zeta in [0.0, 0.05, 0.9, 1.5] {
                     let m = mode(w * w, 2.0 * zeta * w, 0.3 * w * w, h);
-                    assert_eq!((m.w3z, m.w4zd), common(h), "h {h}, ω {w}, ζ {zeta}");
+                    let (f, wc, t) = (m.forcing, m.wire, m.table);
+                    let close = |a: f64, b: f64, what: &str| {
+                        let scale = a.abs().max(b.abs()).max(1e-300);
+                        assert!(
+                            (a - b).abs() <= 1e-14 * scale,
+                            "{what}: {a} against {b} (h {h}, ω {w}, ζ {zeta})"
+                        );
+                    };
+                    close(f[0][0], h / 6.0 * wc[W::S4ZD], "W_1 e₂ in z");
+                    close(f[0][1], h / 6.0 * t[C::T4ZD], "W_1 e₂ in ż");
+                    close(f[1][0], h / 3.0 * wc[W::S3ZD], "W_2 e₂ in z");
+                    close(f[1][1], h / 3.0 * t[C::T3ZD], "W_2 e₂ in ż");
+                    close(f[2][1], 2.0 / 3.0 * wc[W::S3ZD], "W_3 e₂ in ż");
+                    let s = ForceScales::new(h);
+                    assert_eq!((f[2][0], f[3][0], f[3][1]), (s.h26, 0.0, s.h6));
                 }
             }
         }
@@ -319,21 +393,22 @@ mod tests {
         ] {
             let (k, c, q, h) = (w * w, 2.0 * zeta * w, 0.3 * w * w, 1e-3);
             let mc = mode(k, c, q, h);
-            let m = mc.table;
+            let (m, wc) = (mc.table, mc.wire);
             let (z, zd, g) = (0.02, -0.7, [1.5, -2.0, 0.25, 3.0]);
+            // One pantograph on shapes 1: the forcings are its forces.
+            let f = ForceScales::new(h).scale(&g.map(|g| [g, 0.0]), 1);
+            let f = f.map(|f| f[0]);
             let zn = m[C::QZ]
                 + m[C::R11] * z
                 + m[C::R12] * zd
-                + m[C::W1Z] * g[0]
-                + m[C::W2Z] * g[1]
-                + mc.w3z * g[2];
+                + wc[W::S4ZD] * f[F::F1]
+                + (wc[W::S3ZD] * f[F::F2] + f[F::F3Z]);
             let zdn = m[C::QZD]
                 + m[C::R21] * z
                 + m[C::R22] * zd
-                + m[C::W1ZD] * g[0]
-                + m[C::W2ZD] * g[1]
-                + m[C::W3ZD] * g[2]
-                + mc.w4zd * g[3];
+                + m[C::T4ZD] * f[F::F1]
+                + (m[C::T3ZD] * f[F::F2] + wc[W::S3ZD] * f[F::F3ZD])
+                + f[F::F4];
             let (ez, ezd) = stages(k, c, q, h, (z, zd), g);
             let scale = 1.0 + w * h;
             approx::assert_relative_eq!(zn, ez, max_relative = 1e-13 * scale, epsilon = 1e-15);

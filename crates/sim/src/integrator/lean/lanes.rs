@@ -29,6 +29,7 @@ use crate::catenary::basis::{Aligned, Block, LANES};
 use crate::contact::{compression_of, contact_force_of};
 use crate::integrator::onepass::avx2::{displacements, rk4_values, Sums};
 use crate::integrator::onepass::{Reduction, WireSums};
+use crate::integrator::propagator::W;
 use crate::lanes::{Lanes, Real, WIDTH};
 use crate::pantograph::dynamics::TwoMassLaw;
 use crate::pantograph::Stop;
@@ -321,7 +322,6 @@ impl Lean {
         let view = |i: usize| &pts[i * self.stride..][..nb];
         let (p1, pm, pe, nm, ne) = (view(0), view(1), view(2), view(3), view(4));
         let co = &sys.propagator.blocks[..nb];
-        let (w3z, w4zd) = (sys.propagator.w3z, sys.propagator.w4zd);
         let (wc, sag, cc) = (
             &sys.propagator.wire[..nb],
             &sys.propagator.sag[..nb],
@@ -330,30 +330,29 @@ impl Lean {
         let (z, zd) = (&mut b.z[..nb * LANES], &mut b.zd[..nb * LANES]);
         // SAFETY (all the intrinsics): as this function's.
         unsafe {
-            let fv = [
-                [f[0][0].m256()],
-                [f[1][0].m256()],
-                [f[2][0].m256()],
-                [f[3][0].m256()],
-            ];
-            let common = [_mm256_set1_pd(w3z), _mm256_set1_pd(w4zd)];
+            let scaled = sys.propagator.scales.scale(f, 1);
+            let mut fv = [[_mm256_setzero_pd()]; 5];
+            for (v, s) in fv.iter_mut().zip(&scaled) {
+                v[0] = s[0].m256();
+            }
             for blk in 0..nb {
                 for l in 0..LANES {
                     let i = blk * LANES + l;
-                    let mut c = [_mm256_setzero_pd(); 11];
+                    let mut c = [_mm256_setzero_pd(); 8];
                     for (j, cj) in c.iter_mut().enumerate() {
                         *cj = bc(&co[blk][j], l);
                     }
+                    let wire = [bc(&wc[blk][W::S3ZD], l), bc(&wc[blk][W::S4ZD], l)];
                     let shapes = [[bc(&p1[blk], l)], [bc(&pm[blk], l)], [bc(&pe[blk], l)]];
                     let state = [z[i].m256(), zd[i].m256()];
-                    let (zn, zdn) = rk4_values::<1>(&c, &common, &fv, shapes, state);
+                    let (zn, zdn) = rk4_values::<1>(&c, wire, &fv, shapes, state);
                     z[i] = Lanes::from_m256(zn);
                     zd[i] = Lanes::from_m256(zdn);
                 }
             }
             // The next step's sums, each in four partial sums by the
             // mode's place in its block, each over the blocks in order (as
-            // alone: `avx2::next_sums`).
+            // alone: `avx2::pass`).
             let mut parts = [Sums::new(), Sums::new(), Sums::new(), Sums::new()];
             let h2 = _mm256_set1_pd(0.5 * sys.propagator.h);
             for (l, s) in parts.iter_mut().enumerate() {

@@ -10,7 +10,7 @@ use std::arch::x86_64::*;
 
 use super::{Modal, Products, Reduction};
 use crate::catenary::basis::{Block, LANES};
-use crate::integrator::propagator::{Coefficients, WireCoefficients, C, W};
+use crate::integrator::propagator::{Coefficients, ForceScales, WireCoefficients, C, F, W};
 
 #[inline(always)]
 pub(super) unsafe fn ld(b: &Block) -> __m256d {
@@ -156,93 +156,97 @@ pub(super) unsafe fn ld_wire(wc: &WireCoefficients) -> [__m256d; 4] {
     v
 }
 
-/// The stage forces of `NP` pantographs in registers: stage s,
-/// pantograph p at `[s][p]`.
+/// The stage forces `f` (N) of `NP` pantographs scaled
+/// (`crate::integrator::propagator::ForceScales::scale`, the same
+/// products) in registers: `[s][p]`. Each force is broadcast from memory
+/// and multiplied in the register, so the scaled values never go through
+/// memory on the way from the last stage to the pass.
 ///
 /// # Safety
 /// The processor must have AVX.
 #[inline(always)]
-pub(super) unsafe fn forces<const NP: usize>(f: &[[f64; 2]; 4]) -> [[__m256d; NP]; 4] {
+pub(crate) unsafe fn forces<const NP: usize>(
+    scales: &ForceScales,
+    f: &[[f64; 2]; 4],
+) -> [[__m256d; NP]; 5] {
     // (No closures or array maps over intrinsics: those may be compiled
     // without AVX2.)
-    let mut v = [[_mm256_setzero_pd(); NP]; 4];
-    for s in 0..4 {
+    let k = scales.factors();
+    let mut v = [[_mm256_setzero_pd(); NP]; 5];
+    for (s, stage) in [0, 1, 2, 2, 3].into_iter().enumerate() {
         for p in 0..NP {
-            v[s][p] = _mm256_set1_pd(f[s][p]);
+            v[s][p] = _mm256_mul_pd(_mm256_set1_pd(k[s]), _mm256_broadcast_sd(&f[stage][p]));
         }
     }
     v
 }
 
 /// One block's RK4 step in closed form (the new z and ż) from its
-/// coefficients `co` and its z and ż, with the stage forces `fv` of `NP`
-/// pantographs on their shapes at the step's start, middle and end
-/// (`shapes[0..3][p]`): `super::closed_form`'s operations in its order.
+/// coefficients `co` and wire coefficients `wc` and its z and ż, with the
+/// scaled stage forces `fv` of `NP` pantographs on their shapes at the
+/// step's start, middle and end (`shapes[0..3][p]`):
+/// `super::closed_form`'s operations in its order.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(super) unsafe fn rk4_block<const NP: usize>(
     co: &Coefficients,
-    common: &[__m256d; 2],
-    fv: &[[__m256d; NP]; 4],
+    wc: &WireCoefficients,
+    fv: &[[__m256d; NP]; 5],
     shapes: [[__m256d; NP]; 3],
     [z, zd]: [&Block; 2],
 ) -> (__m256d, __m256d) {
     // (A loop, not an array map: see [`forces`].)
-    let mut c = [_mm256_setzero_pd(); 11];
-    for j in 0..11 {
+    let mut c = [_mm256_setzero_pd(); 8];
+    for j in 0..8 {
         c[j] = ld(&co[j]);
     }
-    rk4_values(&c, common, fv, shapes, [ld(z), ld(zd)])
+    let wire = [ld(&wc[W::S3ZD]), ld(&wc[W::S4ZD])];
+    rk4_values(&c, wire, fv, shapes, [ld(z), ld(zd)])
 }
 
 /// [`rk4_block`] on values in registers (`c`: the coefficients in the
-/// order of [`C`]): four modes of one run, or (the four-run step in
-/// lanes) one mode of four runs.
+/// order of [`C`]; `s3zd`, `s4zd`: the wire coefficients S3ZD and S4ZD):
+/// four modes of one run, or (the four-run step in lanes) one mode of four
+/// runs.
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn rk4_values<const NP: usize>(
-    c: &[__m256d; 11],
-    [w3z, w4zd]: &[__m256d; 2],
-    fv: &[[__m256d; NP]; 4],
-    shapes: [[__m256d; NP]; 3],
+    c: &[__m256d; 8],
+    [s3zd, s4zd]: [__m256d; 2],
+    fv: &[[__m256d; NP]; 5],
+    [v1, vm, ve]: [[__m256d; NP]; 3],
     [z, zd]: [__m256d; 2],
 ) -> (__m256d, __m256d) {
-    let [v1, vm, ve] = shapes;
-    let u1 = forcing(&fv[0], &v1);
-    let u2 = forcing(&fv[1], &vm);
-    let u3 = forcing(&fv[2], &vm);
-    let u4 = forcing(&fv[3], &ve);
-    let zn = _mm256_fmadd_pd(c[C::R11], z, c[C::QZ]);
-    let zn = _mm256_fmadd_pd(c[C::R12], zd, zn);
-    let zn = _mm256_fmadd_pd(c[C::W1Z], u1, zn);
-    let zn = _mm256_fmadd_pd(c[C::W2Z], u2, zn);
-    let zn = _mm256_fmadd_pd(*w3z, u3, zn);
-    let zdn = _mm256_fmadd_pd(c[C::R21], z, c[C::QZD]);
-    let zdn = _mm256_fmadd_pd(c[C::R22], zd, zdn);
-    let zdn = _mm256_fmadd_pd(c[C::W1ZD], u1, zdn);
-    let zdn = _mm256_fmadd_pd(c[C::W2ZD], u2, zdn);
-    let zdn = _mm256_fmadd_pd(c[C::W3ZD], u3, zdn);
-    let zdn = _mm256_fmadd_pd(*w4zd, u4, zdn);
-    (zn, zdn)
-}
-
-/// A stage's forcing: each pantograph's force `f[p]` on its shape `v[p]`,
-/// pantograph 0's product first (a function, not a closure: see
-/// [`forces`]).
-///
-/// # Safety
-/// The processor must have AVX2 and FMA.
-#[inline(always)]
-unsafe fn forcing<const NP: usize>(f: &[__m256d; NP], v: &[__m256d; NP]) -> __m256d {
-    let mut u = _mm256_mul_pd(f[0], v[0]);
+    let mut u1 = _mm256_mul_pd(fv[F::F1][0], v1[0]);
     for p in 1..NP {
-        u = _mm256_fmadd_pd(f[p], v[p], u);
+        u1 = _mm256_fmadd_pd(fv[F::F1][p], v1[p], u1);
     }
-    u
+    let mut zn = _mm256_fmadd_pd(c[C::R11], z, c[C::QZ]);
+    zn = _mm256_fmadd_pd(c[C::R12], zd, zn);
+    zn = _mm256_fmadd_pd(s4zd, u1, zn);
+    for p in 0..NP {
+        let weight = _mm256_fmadd_pd(s3zd, fv[F::F2][p], fv[F::F3Z][p]);
+        zn = _mm256_fmadd_pd(weight, vm[p], zn);
+    }
+    let mut zdn = _mm256_fmadd_pd(c[C::R21], z, c[C::QZD]);
+    zdn = _mm256_fmadd_pd(c[C::R22], zd, zdn);
+    zdn = _mm256_fmadd_pd(c[C::T4ZD], u1, zdn);
+    for p in 0..NP {
+        let weight = _mm256_fmadd_pd(
+            c[C::T3ZD],
+            fv[F::F2][p],
+            _mm256_mul_pd(s3zd, fv[F::F3ZD][p]),
+        );
+        zdn = _mm256_fmadd_pd(weight, vm[p], zdn);
+    }
+    for p in 0..NP {
+        zdn = _mm256_fmadd_pd(fv[F::F4][p], ve[p], zdn);
+    }
+    (zn, zdn)
 }
 
 /// [`super::reduce`] for one pantograph.
@@ -267,9 +271,9 @@ pub(crate) unsafe fn reduce(m: &Modal<1>, z: &[Block], zd: &[Block]) -> Reductio
     unsafe { s.finish() }
 }
 
-/// [`super::update`] for one pantograph, the next step's dot products
-/// into `out` (returns whether there were next shapes); `shapes`: the
-/// next step's products of shapes alone and with the sag terms, if the
+/// [`super::update`] for one pantograph, in one pass over the modes
+/// ([`pass`]), the next step's dot products into `out` (returns whether
+/// there were next shapes); `shapes_given`: the next step's products of shapes alone and with the sag terms, if the
 /// path has them (else they are summed here, to the same bits); `ahead`:
 /// how many blocks past each next shape the step after reads its own (0:
 /// not known, no [`prefetch`]).
@@ -286,7 +290,7 @@ pub(crate) unsafe fn update(
     zd: &mut [Block],
     h: f64,
     f: &[[f64; 2]; 4],
-    shapes: Option<Products>,
+    shapes_given: Option<Products>,
     ahead: usize,
     out: &mut Reduction,
 ) -> bool {
@@ -298,89 +302,84 @@ pub(crate) unsafe fn update(
         None => (pm, pe),
     };
     debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
-    let fv = forces::<1>(f);
-    let common = [_mm256_set1_pd(m.w3z), _mm256_set1_pd(m.w4zd)];
-    for b in 0..nb {
-        // SAFETY: b < nb of every slice.
-        unsafe {
-            let shapes = [[ld(&p1[b])], [ld(&pm[b])], [ld(&pe[b])]];
-            let (zn, zdn) = rk4_block(&m.p[b], &common, &fv, shapes, [&z[b], &zd[b]]);
-            _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
-            _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
-        }
-    }
-    if next.is_none() {
+    let fv = forces::<1>(&m.scales, f);
+    let shapes = [p1, pm, pe, nm, ne];
+    let Some(_) = next else {
+        // SAFETY: this function runs with AVX2 and FMA.
+        unsafe { pass::<false, false>(m, z, zd, &fv, shapes, 0) };
         return false;
-    }
-    // The next step's sums in a second pass over the new state (still
-    // in the L1 cache): apart, each loop's values fit the sixteen
-    // vector registers. The same operations in the same order.
-    let state = NextState {
-        z,
-        zd,
-        m,
-        shapes: [pe, nm, ne],
+    };
+    // (The test of `ahead` outside the loop: inside, it cost a step at
+    // M = 20 3 %.)
+    // SAFETY (all): this function runs with AVX2 and FMA.
+    let s = if ahead == 0 {
+        unsafe { pass::<true, false>(m, z, zd, &fv, shapes, 0) }
+    } else {
+        unsafe { pass::<true, true>(m, z, zd, &fv, shapes, ahead) }
     };
     // Written in place: a caller's wide copy of a returned value would
     // wait for its narrow stores to reach the cache.
-    // SAFETY (both): this function runs with AVX2 and FMA.
-    *out = match shapes {
-        // (The test of `ahead` outside the loops: inside, it cost a step at
-        // M = 20 3 %.)
-        Some(given) if ahead == 0 => unsafe {
-            next_sums::<false, false>(&state, 0).finish_with(given)
-        },
-        Some(given) => unsafe { next_sums::<false, true>(&state, ahead).finish_with(given) },
-        None if ahead == 0 => unsafe { next_sums::<true, false>(&state, 0).finish() },
-        None => unsafe { next_sums::<true, true>(&state, ahead).finish() },
+    *out = match shapes_given {
+        Some(given) => unsafe { s.finish_with(given) },
+        None => unsafe { s.finish_with(shape_products(&m.c[..nb], &m.sag[..nb], pe, nm, ne)) },
     };
     true
 }
 
-/// What the next step's sums read: the new state, the modes' data and one
-/// pantograph's shapes at the next step's start, middle and end.
-pub(super) struct NextState<'a, 'm> {
-    pub(super) z: &'a [Block],
-    pub(super) zd: &'a [Block],
-    pub(super) m: &'a Modal<'m, 1>,
-    pub(super) shapes: [&'a [Block]; 3],
-}
-
-/// The next step's sums over the new state, with the products of shapes
-/// alone and with the sag terms where `SHAPES`; the step after's φm and
-/// φe, `ahead` blocks on, are prefetched where `PREFETCH`.
+/// The one pass over the modes: each block's RK4 step from its (z, ż)
+/// with the scaled stage forces `fv` on this step's shapes `[φ1, φm, φe,
+/// ..]`, and where `NEXT` the next step's sums with the state
+/// ([`Sums::add`]) on the next step's shapes `[.., .., φe, φm', φe']` (its
+/// start is this step's end), from the values still in registers; the
+/// step after's φm and φe, `ahead` blocks on, prefetched where
+/// `PREFETCH`. The block's coefficients are read once for both (the
+/// stage displacements' S3ZD and S4ZD are also weights of the step,
+/// `crate::integrator::propagator`): from M = 200 the modes' tables and
+/// the path no longer fit the first-level cache, and a second pass read
+/// them again (measured, a 3-s baseline step, alternating, against two
+/// passes with the revision-5 closed form: 2.61 against 3.19 ms at
+/// M = 400, 1.05 against 1.11 ms at M = 200, the same at M = 100; 0.30
+/// against 0.28 ms at M = 20, where the step is the pantographs' chain).
 ///
 /// # Safety
 /// The processor must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn next_sums<const SHAPES: bool, const PREFETCH: bool>(
-    st: &NextState,
+unsafe fn pass<const NEXT: bool, const PREFETCH: bool>(
+    m: &Modal<1>,
+    z: &mut [Block],
+    zd: &mut [Block],
+    fv: &[[__m256d; 1]; 5],
+    [p1, pm, pe, nm, ne]: [&[Block]; 5],
     ahead: usize,
 ) -> Sums {
-    let nb = st.z.len();
-    let (z, zd, c, wc, sag) = (
-        &st.z[..nb],
-        &st.zd[..nb],
-        &st.m.c[..nb],
-        &st.m.wc[..nb],
-        &st.m.sag[..nb],
-    );
-    let [p1, pm, pe] = st.shapes;
-    let (p1, pm, pe) = (&p1[..nb], &pm[..nb], &pe[..nb]);
-    let h2 = _mm256_set1_pd(0.5 * st.m.h);
+    let nb = m.nb();
+    let (z, zd, co, wc) = (&mut z[..nb], &mut zd[..nb], &m.p[..nb], &m.wc[..nb]);
+    let (p1, pm, pe, nm, ne) = (&p1[..nb], &pm[..nb], &pe[..nb], &nm[..nb], &ne[..nb]);
+    let h2 = _mm256_set1_pd(0.5 * m.h);
     let mut s = Sums::new();
     for b in 0..nb {
-        // One prefetch per cache line (two blocks) of each shape.
-        if PREFETCH && b % 2 == 0 {
-            prefetch(&pm[b], ahead);
-            prefetch(&pe[b], ahead);
-        }
-        let zn = ld(&z[b]);
-        let d = displacements(zn, ld(&zd[b]), &ld_wire(&wc[b]), h2);
-        let (v1, vm, ve) = (ld(&p1[b]), ld(&pm[b]), ld(&pe[b]));
-        s.add(zn, &d, v1, vm, ve);
-        if SHAPES {
-            s.add_products(ld(&c[b]), &[ld(&sag[b][0]), ld(&sag[b][1])], v1, vm, ve);
+        // SAFETY: b < nb of every slice; as this function's.
+        unsafe {
+            // One prefetch per cache line (two blocks) of each shape.
+            if PREFETCH && b % 2 == 0 {
+                prefetch(&nm[b], ahead);
+                prefetch(&ne[b], ahead);
+            }
+            let mut c = [_mm256_setzero_pd(); 8];
+            for j in 0..8 {
+                c[j] = ld(&co[b][j]);
+            }
+            let w = ld_wire(&wc[b]);
+            let ve = ld(&pe[b]);
+            let shapes = [[ld(&p1[b])], [ld(&pm[b])], [ve]];
+            let state = [ld(&z[b]), ld(&zd[b])];
+            let (zn, zdn) = rk4_values(&c, [w[W::S3ZD], w[W::S4ZD]], fv, shapes, state);
+            _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
+            _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
+            if NEXT {
+                let d = displacements(zn, zdn, &w, h2);
+                s.add(zn, &d, ve, ld(&nm[b]), ld(&ne[b]));
+            }
         }
     }
     s

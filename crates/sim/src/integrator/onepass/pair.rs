@@ -45,8 +45,8 @@ pub(in crate::integrator) unsafe fn update(
     let pm = [&m.pm[0][..nb], &m.pm[1][..nb]];
     let pe = [&m.pe[0][..nb], &m.pe[1][..nb]];
     debug_assert_eq!(h, m.h, "the one pass's coefficients are for another step");
-    let fv = forces::<2>(f);
-    let common = [_mm256_set1_pd(m.w3z), _mm256_set1_pd(m.w4zd)];
+    let fv = forces::<2>(&m.scales, f);
+    let wc = &m.wc[..nb];
     for b in 0..nb {
         // SAFETY: b < nb of every slice.
         unsafe {
@@ -55,7 +55,7 @@ pub(in crate::integrator) unsafe fn update(
                 [ld(&pm[0][b]), ld(&pm[1][b])],
                 [ld(&pe[0][b]), ld(&pe[1][b])],
             ];
-            let (zn, zdn) = rk4_block(&m.p[b], &common, &fv, shapes, [&z[b], &zd[b]]);
+            let (zn, zdn) = rk4_block(&m.p[b], &wc[b], &fv, shapes, [&z[b], &zd[b]]);
             _mm256_storeu_pd(z[b].as_mut_ptr(), zn);
             _mm256_storeu_pd(zd[b].as_mut_ptr(), zdn);
         }
