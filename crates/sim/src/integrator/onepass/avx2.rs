@@ -158,9 +158,8 @@ pub(super) unsafe fn ld_wire(wc: &WireCoefficients) -> [__m256d; 4] {
 
 /// The stage forces `f` (N) of `NP` pantographs scaled
 /// (`crate::integrator::propagator::ForceScales::scale`, the same
-/// products) in registers: `[s][p]`. Each force is broadcast from memory
-/// and multiplied in the register, so the scaled values never go through
-/// memory on the way from the last stage to the pass.
+/// products) in registers: `[s][p]`, each force broadcast from memory and
+/// multiplied in the register.
 ///
 /// # Safety
 /// The processor must have AVX.
