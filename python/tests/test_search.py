@@ -3,6 +3,7 @@
 
 import _thread
 import json
+import signal
 import threading
 import time
 
@@ -72,9 +73,20 @@ def interrupt_after(seconds):
     return t
 
 
-def test_keyboard_interrupt_stops_an_optimisation(small_spec, tmp_path):
+@pytest.fixture
+def ctrl_c_raises():
+    """Ctrl-C raises KeyboardInterrupt during the test even where the test
+    command was started with SIGINT ignored (a background job of a
+    non-interactive shell, nohup): Python then installs no handler, and
+    `_thread.interrupt_main` does nothing."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+def test_keyboard_interrupt_stops_an_optimisation(small_spec, tmp_path, ctrl_c_raises):
     system = json.loads(open(small_spec["system"]).read())
-    system["duration"] = 30.0
+    system["duration"] = 300.0
     (tmp_path / "long.json").write_text(json.dumps(system))
     small_spec["system"] = str(tmp_path / "long.json")
     small_spec["variables"].append({"path": "pantographs[0].head_stiffness", "lower": 3000, "upper": 12000, "initial": 7000})
@@ -84,13 +96,14 @@ def test_keyboard_interrupt_stops_an_optimisation(small_spec, tmp_path):
     with pytest.raises(KeyboardInterrupt):
         pancat.optimize(small_spec)
     elapsed = time.perf_counter() - t0
-    # Uninterrupted it takes well over 10 s; it stops within a point or two.
+    # Uninterrupted it takes about a minute (2026-12: some 23 runs of 300 s
+    # a second on two cores); it stops within a batch of points.
     assert elapsed < 5.0
     # The module still works afterwards.
     assert pancat.simulate(small_spec["system"], history=False).summary["status"] == "completed"
 
 
-def test_keyboard_interrupt_stops_a_study(root, tmp_path):
+def test_keyboard_interrupt_stops_a_study(root, tmp_path, ctrl_c_raises):
     study = {
         "title": "many long runs",
         "source": "test",
@@ -98,7 +111,7 @@ def test_keyboard_interrupt_stops_a_study(root, tmp_path):
         "base": str(root / "studies/systems/baseline.json"),
         "axes": [
             {"name": "speed", "unit": "km/h", "path": "speed_kmh", "values": list(range(100, 180, 2))},
-            {"name": "duration", "unit": "s", "path": "duration", "values": [40.0, 41.0, 42.0, 43.0]},
+            {"name": "duration", "unit": "s", "path": "duration", "values": [400.0, 410.0, 420.0, 430.0]},
         ],
         "analysis": {"kind": "time"},
         "columns": [{"label": "ΔF (N)", "output": "delta_f", "digits": 1}],
@@ -109,5 +122,6 @@ def test_keyboard_interrupt_stops_a_study(root, tmp_path):
     interrupt_after(0.3)
     with pytest.raises(KeyboardInterrupt):
         pancat.run_study(path, results=tmp_path / "out", figures=False)
+    # Uninterrupted its 160 points take some 10 s on two cores (2026-12).
     assert time.perf_counter() - t0 < 5.0
     assert not (tmp_path / "out/long/table.json").exists()
