@@ -89,31 +89,25 @@ impl F {
     pub(crate) const F3ZD: usize = 3;
     /// h/6 F₄, on φe (ż's weight, every mode's).
     pub(crate) const F4: usize = 4;
+    /// The stage each scaled force is of, in this order.
+    pub(crate) const STAGE: [usize; 5] = [0, 1, 2, 2, 3];
 }
 
 /// The scales of the stage forces for step h ([`F`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(crate) struct ForceScales {
-    h6: f64,
-    h3: f64,
-    h26: f64,
-}
+pub(crate) struct ForceScales([f64; 5]);
 
 impl ForceScales {
     /// For step `h` (s).
     pub(crate) fn new(h: f64) -> Self {
         let h6 = h / 6.0;
-        ForceScales {
-            h6,
-            h3: h / 3.0,
-            h26: h6 * h,
-        }
+        ForceScales([h6, h / 3.0, h6 * h, 2.0 / 3.0, h6])
     }
 
-    /// The scales in the order of [`F`] (F₃'s twice).
+    /// The scales in the order of [`F`], each of stage [`F::STAGE`].
     #[inline(always)]
     pub(crate) fn factors(&self) -> [f64; 5] {
-        [self.h6, self.h3, self.h26, 2.0 / 3.0, self.h6]
+        self.0
     }
 
     /// The stage forces `f` (stage s, pantograph p: `f[s][p]`, N) of the
@@ -122,10 +116,9 @@ impl ForceScales {
     pub(crate) fn scale<T: Real>(&self, f: &[[T; 2]; 4], n_p: usize) -> [[T; 2]; 5] {
         let zero = T::splat(0.0);
         let mut out = [[zero; 2]; 5];
-        let k = self.factors();
         for p in 0..n_p {
-            for (s, stage) in [0, 1, 2, 2, 3].into_iter().enumerate() {
-                out[s][p] = T::splat(k[s]) * f[stage][p];
+            for (s, stage) in F::STAGE.into_iter().enumerate() {
+                out[s][p] = T::splat(self.0[s]) * f[stage][p];
             }
         }
         out
@@ -336,7 +329,8 @@ mod tests {
                     close(f[1][1], h / 3.0 * t[C::T3ZD], "W_2 e₂ in ż");
                     close(f[2][1], 2.0 / 3.0 * wc[W::S3ZD], "W_3 e₂ in ż");
                     let s = ForceScales::new(h);
-                    assert_eq!((f[2][0], f[3][0], f[3][1]), (s.h26, 0.0, s.h6));
+                    let k = s.factors();
+                    assert_eq!((f[2][0], f[3][0], f[3][1]), (k[F::F3Z], 0.0, k[F::F4]));
                 }
             }
         }

@@ -172,7 +172,7 @@ pub(crate) unsafe fn forces<const NP: usize>(
     // without AVX2.)
     let k = scales.factors();
     let mut v = [[_mm256_setzero_pd(); NP]; 5];
-    for (s, stage) in [0, 1, 2, 2, 3].into_iter().enumerate() {
+    for (s, stage) in F::STAGE.into_iter().enumerate() {
         for p in 0..NP {
             v[s][p] = _mm256_mul_pd(_mm256_set1_pd(k[s]), _mm256_broadcast_sd(&f[stage][p]));
         }
