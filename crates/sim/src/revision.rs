@@ -11,7 +11,7 @@
 //! then says which numbers moved (and `results/` is regenerated).
 
 /// The revision of the model's numbers (see the module docs).
-pub const MODEL_REVISION: u32 = 6;
+pub const MODEL_REVISION: u32 = 7;
 
 /// Every revision with the digest of its histories, oldest first; the last
 /// entry is the current model ([`MODEL_REVISION`]). Digests are those of
@@ -33,7 +33,11 @@ pub const MODEL_REVISION: u32 = 6;
 /// forcing weights from the stages' displacement coefficients (W_1 e₂'s
 /// first entry h/6 S4ZD, W_2 e₂'s h/3 S3ZD, W_3 e₂'s second 2/3 S3ZD) on
 /// the stage forces scaled once per step, eight coefficients per mode
-/// instead of eleven (rounding-level changes; issue 15).
+/// instead of eleven (rounding-level changes; issue 15). Revision 7: a
+/// path point's first sine term sin(πx/L) and its cosine from fdlibm's
+/// polynomials, a group's points side by side, instead of the library's
+/// `sin_cos` one point at a time (within an ulp of it; rounding-level
+/// changes; issue 15).
 pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (1, 0xbb43_c968_9f66_7859),
     (2, 0x1800_a60d_1097_9776),
@@ -41,4 +45,5 @@ pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (4, 0x98ff_e0e0_63f3_93ef),
     (5, 0xc398_8478_64af_98ec),
     (6, 0xac59_6b1b_01da_f31f),
+    (7, 0x05c0_9618_fb27_ccc4),
 ];

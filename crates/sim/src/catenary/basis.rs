@@ -6,7 +6,9 @@
 //! padded with zeros past the last kept mode. A mode's contact-wire shape is
 //! φ_i(x) = Σ_m B_mi sin(mπx/L) (M terms); [`ContactBasis`] evaluates all N
 //! of them at a group of points in M·N multiply–adds per point, with the
-//! sines from a rotation recurrence (re-seeded every [`RESEED`] terms), so
+//! sines from a rotation recurrence (started from fdlibm's polynomials for
+//! sin θ and cos θ, a group's points side by side, and re-seeded every
+//! [`RESEED`] terms), so
 //! the values are those of the series to rounding (about 1e-15 of a mode's
 //! amplitude) — no interpolation. The integrator evaluates them once per
 //! point of a run's path ([`crate::path`]). For a symmetric layout from
@@ -24,7 +26,7 @@ use crate::arith::{MulAdd, Plain};
 mod kernels;
 #[cfg(target_arch = "x86_64")]
 use kernels::{column_avx2, sines_avx2};
-use kernels::{group_sums, sines_plain};
+use kernels::{group_sums, sin_cos_half_turn, sines_plain};
 
 /// Modes are processed this many at a time (one vector register of f64 with AVX2).
 pub const LANES: usize = 4;
@@ -235,7 +237,9 @@ impl ContactBasis {
         let (mut s1, mut c1) = ([0.0; GROUP], [1.0; GROUP]);
         for (p, &x) in xs[..np].iter().enumerate() {
             theta[p] = std::f64::consts::PI * x / self.length;
-            (s1[p], c1[p]) = theta[p].sin_cos();
+        }
+        for p in 0..GROUP {
+            (s1[p], c1[p]) = sin_cos_half_turn::<F>(theta[p]);
         }
         #[cfg(target_arch = "x86_64")]
         if F::FUSED {
@@ -257,11 +261,27 @@ impl ContactBasis {
                     .copy_from_slice(acc.as_flattened());
             }
             regrouped[nvb * GROUP * LANES..].fill(0.0);
-            let out = out.as_flattened_mut();
+            // Block by block (one wide store of four gathered values, not
+            // four narrow ones): every index is below the regrouped sums'
+            // end (checked once here, not per value).
+            let gather = &pl.gather[..w * LANES];
+            let last = gather.iter().max().map_or(0, |g| g + (GROUP - 1) * LANES);
+            assert!(last < regrouped.len());
             for p in 0..np {
-                let o = &mut out[p * w * LANES..(p + 1) * w * LANES];
-                for (v, &g) in o.iter_mut().zip(&pl.gather) {
-                    *v = regrouped[g + p * LANES];
+                let r = &regrouped[p * LANES..];
+                for (blk, g) in out[p * w..(p + 1) * w]
+                    .iter_mut()
+                    .zip(gather.chunks_exact(LANES))
+                {
+                    // SAFETY: g[l] + p·LANES ≤ `last` (p < GROUP), in bounds.
+                    *blk = unsafe {
+                        [
+                            *r.get_unchecked(g[0]),
+                            *r.get_unchecked(g[1]),
+                            *r.get_unchecked(g[2]),
+                            *r.get_unchecked(g[3]),
+                        ]
+                    };
                 }
             }
             return;
@@ -470,6 +490,40 @@ mod tests {
         let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
         basis.eval_points::<F>(xs, &mut sines, &mut out);
         out.as_flattened().to_vec()
+    }
+
+    /// A point's first sine term and its cosine (`kernels::sin_cos_half_turn`)
+    /// are the library's `sin_cos` to within an ulp where they are above
+    /// 1e-3 and to within 2⁻⁵³ (an ulp of values in [1/2, 1)) anywhere on
+    /// [0, π]: on a
+    /// fine grid, at the quadrants' edges and their neighbours, and at 0
+    /// and π.
+    #[test]
+    fn first_terms_are_the_library_sines_to_an_ulp() {
+        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        let mut thetas: Vec<f64> = (0..=200_000).map(|j| PI * j as f64 / 200_000.0).collect();
+        for edge in [0.0, FRAC_PI_4, FRAC_PI_2, 3.0 * FRAC_PI_4, PI] {
+            let mut t = edge;
+            for _ in 0..50 {
+                thetas.extend([t, edge - (t - edge)]);
+                t = t.next_up();
+            }
+        }
+        let (mut worst_ulps, mut worst_abs) = (0, 0.0_f64);
+        for &theta in thetas.iter().filter(|t| (0.0..=PI).contains(*t)) {
+            let (s, c) = kernels::sin_cos_half_turn::<FusedPortable>(theta);
+            let (s0, c0) = theta.sin_cos();
+            for (got, want) in [(s, s0), (c, c0)] {
+                worst_abs = worst_abs.max((got - want).abs());
+                if want.abs() > 1e-3 {
+                    worst_ulps = worst_ulps.max(ulps(got, want));
+                }
+            }
+        }
+        eprintln!("worst: {worst_ulps} ulps, {worst_abs:e} absolute");
+        assert!(worst_ulps <= 1, "{worst_ulps} ulps");
+        assert!(worst_abs <= f64::EPSILON / 2.0, "{worst_abs:e}");
     }
 
     /// The AVX2 kernels (sines, column sums written straight to the points'

@@ -220,3 +220,69 @@ pub(super) unsafe fn column_avx2(
         }
     }
 }
+
+/// sin θ and cos θ of an angle θ ∈ [0, π] (a point's first sine term, θ
+/// = πx/L), to within an ulp of the library's `sin_cos` (and within 2⁻⁵³
+/// absolute where the values are near 0; the test
+/// `first_terms_are_the_library_sines_to_an_ulp`): the
+/// quadrant k = round(2θ/π) ∈ {0, 1, 2}, the remainder r = θ − kπ/2 with
+/// π/2 in two parts (fdlibm's `pio2_1`, 33 bits, so kπ/2's first part is
+/// exact and so is its subtraction, and `pio2_1t`), and fdlibm's
+/// polynomials `__kernel_sin` / `__kernel_cos` on |r| ≤ π/4 (errors below
+/// 2⁻⁵⁸). Branch-free, so a group's points are taken side by side (the
+/// library's `sin_cos`, one call per point, was a tenth of a whole
+/// M = 20 run); the same operations in the same order for every `F` but
+/// the multiply–adds, so the same bits in the portable and AVX2 kernels.
+#[inline(always)]
+pub(super) fn sin_cos_half_turn<F: MulAdd>(theta: f64) -> (f64, f64) {
+    // 1.5·2⁵²: adding and subtracting it rounds to the nearest integer.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    // fdlibm's constants, by their bits (e_rem_pio2.c, k_sin.c, k_cos.c).
+    const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000); // 1.570796326734...
+    const PIO2_1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331); // 6.077100506506e-11
+    const S: [f64; 6] = [
+        f64::from_bits(0xBFC5_5555_5555_5549), // −1/6
+        f64::from_bits(0x3F81_1111_1110_F8A6), // 1/120
+        f64::from_bits(0xBF2A_01A0_19C1_61D5),
+        f64::from_bits(0x3EC7_1DE3_57B1_FE7D),
+        f64::from_bits(0xBE5A_E5E6_8A2B_9CEB),
+        f64::from_bits(0x3DE5_D93A_5ACF_D57C),
+    ];
+    const C: [f64; 6] = [
+        f64::from_bits(0x3FA5_5555_5555_554C), // 1/24
+        f64::from_bits(0xBF56_C16C_16C1_5177), // −1/720
+        f64::from_bits(0x3EFA_01A0_19CB_1590),
+        f64::from_bits(0xBE92_7E4F_809C_52AD),
+        f64::from_bits(0x3E21_EE9E_BDB4_B1C4),
+        f64::from_bits(0xBDA8_FAE9_BE88_38D4),
+    ];
+    let k = (theta * std::f64::consts::FRAC_2_PI + SHIFTER) - SHIFTER;
+    let r = F::mul_add(-k, PIO2_1T, F::mul_add(-k, PIO2_1, theta));
+    let z = r * r;
+    let ps = F::mul_add(
+        z,
+        F::mul_add(z, F::mul_add(z, F::mul_add(z, S[5], S[4]), S[3]), S[2]),
+        S[1],
+    );
+    let sin_r = F::mul_add(z * r, F::mul_add(z, ps, S[0]), r);
+    let pc = F::mul_add(
+        z,
+        F::mul_add(
+            z,
+            F::mul_add(z, F::mul_add(z, F::mul_add(z, C[5], C[4]), C[3]), C[2]),
+            C[1],
+        ),
+        C[0],
+    );
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let cos_r = w + F::mul_add(z, z * pc, (1.0 - w) - hz);
+    // sin θ, cos θ: (sin r, cos r), (cos r, −sin r), (−sin r, −cos r).
+    let swap = k == 1.0;
+    let sign = if k == 2.0 { -1.0 } else { 1.0 };
+    if swap {
+        (cos_r, -sin_r)
+    } else {
+        (sign * sin_r, sign * cos_r)
+    }
+}
