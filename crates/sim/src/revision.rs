@@ -33,11 +33,12 @@ pub const MODEL_REVISION: u32 = 7;
 /// forcing weights from the stages' displacement coefficients (W_1 e₂'s
 /// first entry h/6 S4ZD, W_2 e₂'s h/3 S3ZD, W_3 e₂'s second 2/3 S3ZD) on
 /// the stage forces scaled once per step, eight coefficients per mode
-/// instead of eleven (rounding-level changes; issue 15). Revision 7: a
-/// path point's first sine term sin(πx/L) and its cosine from fdlibm's
-/// polynomials, a group's points side by side, instead of the library's
-/// `sin_cos` one point at a time (within an ulp of it; rounding-level
-/// changes; issue 15).
+/// instead of eleven (rounding-level changes; issue 15). Revision 7: the
+/// seeds of the path's sine recurrence (a point's sin(πx/L) and cos(πx/L),
+/// and from 65 sine terms the re-seeds) from fdlibm's polynomials, a
+/// group's points side by side, instead of the library's `sin_cos` one
+/// point at a time (within an ulp of it; rounding-level changes; issue
+/// 15).
 pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (1, 0xbb43_c968_9f66_7859),
     (2, 0x1800_a60d_1097_9776),

@@ -6,9 +6,9 @@
 //! padded with zeros past the last kept mode. A mode's contact-wire shape is
 //! φ_i(x) = Σ_m B_mi sin(mπx/L) (M terms); [`ContactBasis`] evaluates all N
 //! of them at a group of points in M·N multiply–adds per point, with the
-//! sines from a rotation recurrence (started from fdlibm's polynomials for
-//! sin θ and cos θ, a group's points side by side, and re-seeded every
-//! [`RESEED`] terms), so
+//! sines from a rotation recurrence (started, and re-seeded every
+//! [`RESEED`] terms, from fdlibm's polynomials for sine and cosine, a
+//! group's points side by side), so
 //! the values are those of the series to rounding (about 1e-15 of a mode's
 //! amplitude) — no interpolation. The integrator evaluates them once per
 //! point of a run's path ([`crate::path`]). For a symmetric layout from
@@ -26,7 +26,7 @@ use crate::arith::{MulAdd, Plain};
 mod kernels;
 #[cfg(target_arch = "x86_64")]
 use kernels::{column_avx2, sines_avx2};
-use kernels::{group_sums, sin_cos_half_turn, sines_plain};
+use kernels::{group_sums, sin_cos, sines_plain};
 
 /// Modes are processed this many at a time (one vector register of f64 with AVX2).
 pub const LANES: usize = 4;
@@ -239,17 +239,17 @@ impl ContactBasis {
             theta[p] = std::f64::consts::PI * x / self.length;
         }
         for p in 0..GROUP {
-            (s1[p], c1[p]) = sin_cos_half_turn::<F>(theta[p]);
+            (s1[p], c1[p]) = sin_cos::<F>(theta[p]);
         }
         #[cfg(target_arch = "x86_64")]
         if F::FUSED {
             // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-            unsafe { sines_avx2(&theta, &s1, &c1, np, sines) };
+            unsafe { sines_avx2(&theta, &s1, &c1, sines) };
         } else {
-            sines_plain(&theta, &s1, &c1, np, sines);
+            sines_plain::<F>(&theta, &s1, &c1, sines);
         }
         #[cfg(not(target_arch = "x86_64"))]
-        sines_plain(&theta, &s1, &c1, np, sines);
+        sines_plain::<F>(&theta, &s1, &c1, sines);
         let out = &mut out[..np * w];
         if let Some(pl) = &self.parity {
             let nvb = pl.blocks.len();
@@ -492,27 +492,29 @@ mod tests {
         out.as_flattened().to_vec()
     }
 
-    /// A point's first sine term and its cosine (`kernels::sin_cos_half_turn`)
-    /// are the library's `sin_cos` to within an ulp where they are above
-    /// 1e-3 and to within 2⁻⁵³ (an ulp of values in [1/2, 1)) anywhere on
-    /// [0, π]: on a
-    /// fine grid, at the quadrants' edges and their neighbours, and at 0
-    /// and π.
+    /// The path's seeds of the sine recurrence (`kernels::sin_cos`: a
+    /// point's first term, θ ∈ [0, π], and the re-seeds' (m + 1)θ) are the
+    /// library's `sin_cos` to within an ulp where they are above 1e-3 and
+    /// to within 2⁻⁵³ (an ulp of values in [1/2, 1)) anywhere: on fine
+    /// grids of [0, π] and of [0, 1000π] (M = 1000's last re-seed), at the
+    /// quadrants' edges up to 1000π and their neighbours, and at 0.
     #[test]
-    fn first_terms_are_the_library_sines_to_an_ulp() {
-        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    fn path_sines_are_the_library_sines_to_an_ulp() {
+        use std::f64::consts::{FRAC_PI_4, PI};
         let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
         let mut thetas: Vec<f64> = (0..=200_000).map(|j| PI * j as f64 / 200_000.0).collect();
-        for edge in [0.0, FRAC_PI_4, FRAC_PI_2, 3.0 * FRAC_PI_4, PI] {
-            let mut t = edge;
-            for _ in 0..50 {
-                thetas.extend([t, edge - (t - edge)]);
-                t = t.next_up();
+        thetas.extend((0..=400_000).map(|j| 1000.0 * PI * j as f64 / 400_000.0));
+        for e in 0..=4000 {
+            let edge = e as f64 * FRAC_PI_4;
+            let (mut up, mut down) = (edge, edge);
+            for _ in 0..20 {
+                thetas.extend([up, down]);
+                (up, down) = (up.next_up(), down.next_down());
             }
         }
         let (mut worst_ulps, mut worst_abs) = (0, 0.0_f64);
-        for &theta in thetas.iter().filter(|t| (0.0..=PI).contains(*t)) {
-            let (s, c) = kernels::sin_cos_half_turn::<FusedPortable>(theta);
+        for &theta in thetas.iter().filter(|t| **t >= 0.0) {
+            let (s, c) = kernels::sin_cos::<FusedPortable>(theta);
             let (s0, c0) = theta.sin_cos();
             for (got, want) in [(s, s0), (c, c0)] {
                 worst_abs = worst_abs.max((got - want).abs());

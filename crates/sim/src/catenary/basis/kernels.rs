@@ -12,15 +12,14 @@ use super::{Block, GROUP, LANES, RESEED};
 use crate::arith::MulAdd;
 
 /// The sines sin((m + 1)θ_p), m < `sines.len() / GROUP`, of a group's
-/// points (θ_p = `theta[p]`, sin and cos of θ_p in `s1`, `c1`; points
-/// past `np` padding with θ = 0) by the rotation recurrence, re-seeded
+/// points (θ_p = `theta[p]`, sin and cos of θ_p in `s1`, `c1`; a
+/// group's padding with θ = 0) by the rotation recurrence, re-seeded
 /// every [`RESEED`] terms: term m's at `sines[m·GROUP + p]`.
 #[inline(always)]
-pub(super) fn sines_plain(
+pub(super) fn sines_plain<F: MulAdd>(
     theta: &[f64; GROUP],
     s1: &[f64; GROUP],
     c1: &[f64; GROUP],
-    np: usize,
     sines: &mut [f64],
 ) {
     let mt = sines.len() / GROUP;
@@ -38,8 +37,9 @@ pub(super) fn sines_plain(
                 }
             }
         } else if m % RESEED == 0 {
-            for p in 0..np {
-                (s[p], c[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
+            // (The padding's θ = 0 gives it sin 0 = 0 and cos 0 = 1 again.)
+            for p in 0..GROUP {
+                (s[p], c[p]) = sin_cos::<F>((m + 1) as f64 * theta[p]);
             }
         } else {
             for p in 0..GROUP {
@@ -77,7 +77,6 @@ pub(super) unsafe fn sines_avx2(
     theta: &[f64; GROUP],
     s1: &[f64; GROUP],
     c1: &[f64; GROUP],
-    np: usize,
     sines: &mut [f64],
 ) {
     use std::arch::x86_64::*;
@@ -89,15 +88,8 @@ pub(super) unsafe fn sines_avx2(
     for m in 0..mt {
         if m > 0 && m % RESEED == 0 {
             let (mut rs, mut rc) = ([0.0; GROUP], [0.0; GROUP]);
-            for h in 0..2 {
-                // SAFETY: four f64 each.
-                unsafe {
-                    _mm256_storeu_pd(rs[LANES * h..].as_mut_ptr(), s[h]);
-                    _mm256_storeu_pd(rc[LANES * h..].as_mut_ptr(), c[h]);
-                }
-            }
-            for p in 0..np {
-                (rs[p], rc[p]) = ((m + 1) as f64 * theta[p]).sin_cos();
+            for p in 0..GROUP {
+                (rs[p], rc[p]) = sin_cos::<crate::arith::Fused>((m + 1) as f64 * theta[p]);
             }
             (s, c) = ([quad(&rs, 0), quad(&rs, 1)], [quad(&rc, 0), quad(&rc, 1)]);
         } else if m > 0 {
@@ -221,20 +213,21 @@ pub(super) unsafe fn column_avx2(
     }
 }
 
-/// sin θ and cos θ of an angle θ ∈ [0, π] (a point's first sine term, θ
-/// = πx/L), to within an ulp of the library's `sin_cos` (and within 2⁻⁵³
-/// absolute where the values are near 0; the test
-/// `first_terms_are_the_library_sines_to_an_ulp`): the
-/// quadrant k = round(2θ/π) ∈ {0, 1, 2}, the remainder r = θ − kπ/2 with
-/// π/2 in two parts (fdlibm's `pio2_1`, 33 bits, so kπ/2's first part is
-/// exact and so is its subtraction, and `pio2_1t`), and fdlibm's
+/// sin θ and cos θ for 0 ≤ θ ≤ 2²⁰ (a point's first sine term θ = πx/L
+/// ∈ [0, π], and the re-seeds' (m + 1)θ), to within an ulp of the
+/// library's `sin_cos` (and within 2⁻⁵³ absolute where the values are
+/// near 0; the test `path_sines_are_the_library_sines_to_an_ulp`): the
+/// quadrant k = round(2θ/π), the remainder r = θ − kπ/2 with π/2 in two
+/// parts (fdlibm's `pio2_1`, 33 bits, so that kπ/2's first part is exact
+/// for k < 2²⁰ and so is its subtraction, and `pio2_1t`), and fdlibm's
 /// polynomials `__kernel_sin` / `__kernel_cos` on |r| ≤ π/4 (errors below
-/// 2⁻⁵⁸). Branch-free, so a group's points are taken side by side (the
-/// library's `sin_cos`, one call per point, was a tenth of a whole
-/// M = 20 run); the same operations in the same order for every `F` but
-/// the multiply–adds, so the same bits in the portable and AVX2 kernels.
+/// 2⁻⁵⁸), then sin θ and cos θ by k mod 4. Branch-free, so a group's
+/// points are taken side by side (the library's `sin_cos`, one call per
+/// point, was a tenth of a whole M = 20 run); the same operations in the
+/// same order for every `F` but the multiply–adds, so the same bits in
+/// the portable and AVX2 kernels.
 #[inline(always)]
-pub(super) fn sin_cos_half_turn<F: MulAdd>(theta: f64) -> (f64, f64) {
+pub(super) fn sin_cos<F: MulAdd>(theta: f64) -> (f64, f64) {
     // 1.5·2⁵²: adding and subtracting it rounds to the nearest integer.
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
     // fdlibm's constants, by their bits (e_rem_pio2.c, k_sin.c, k_cos.c).
@@ -256,7 +249,11 @@ pub(super) fn sin_cos_half_turn<F: MulAdd>(theta: f64) -> (f64, f64) {
         f64::from_bits(0x3E21_EE9E_BDB4_B1C4),
         f64::from_bits(0xBDA8_FAE9_BE88_38D4),
     ];
-    let k = (theta * std::f64::consts::FRAC_2_PI + SHIFTER) - SHIFTER;
+    debug_assert!((0.0..=1_048_576.0).contains(&theta), "θ = {theta}");
+    let shifted = theta * std::f64::consts::FRAC_2_PI + SHIFTER;
+    // k mod 4 is in the shifted value's last two bits (its ulp is 1).
+    let q = shifted.to_bits() & 3;
+    let k = shifted - SHIFTER;
     let r = F::mul_add(-k, PIO2_1T, F::mul_add(-k, PIO2_1, theta));
     let z = r * r;
     let ps = F::mul_add(
@@ -277,12 +274,14 @@ pub(super) fn sin_cos_half_turn<F: MulAdd>(theta: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let cos_r = w + F::mul_add(z, z * pc, (1.0 - w) - hz);
-    // sin θ, cos θ: (sin r, cos r), (cos r, −sin r), (−sin r, −cos r).
-    let swap = k == 1.0;
-    let sign = if k == 2.0 { -1.0 } else { 1.0 };
-    if swap {
-        (cos_r, -sin_r)
+    // sin θ, cos θ by quadrant: (sin r, cos r), (cos r, −sin r),
+    // (−sin r, −cos r), (−cos r, sin r).
+    let (s, c) = if q & 1 == 1 {
+        (cos_r, sin_r)
     } else {
-        (sign * sin_r, sign * cos_r)
-    }
+        (sin_r, cos_r)
+    };
+    let sign_s = if q >= 2 { -1.0 } else { 1.0 };
+    let sign_c = if q == 1 || q == 2 { -1.0 } else { 1.0 };
+    (sign_s * s, sign_c * c)
 }
