@@ -212,11 +212,31 @@ impl ContactBasis {
         self.with_rest
     }
 
-    /// Scratch length [`ContactBasis::eval_group`] needs.
+    /// Scratch length [`ContactBasis::eval_group`] and
+    /// [`ContactBasis::eval_points`] need.
     pub fn scratch_len(&self) -> usize {
-        // With the parity layout: its sums, then a group's zeros.
+        // Two groups' sines, then with the parity layout its sums and a
+        // group's zeros.
         let regrouped = self.parity.as_ref().map_or(0, |p| p.blocks.len() + 1);
-        self.m_terms * GROUP + regrouped * GROUP * LANES
+        self.m_terms * 2 * GROUP + regrouped * GROUP * LANES
+    }
+
+    /// The angles θ = πx/L of up to [`GROUP`] points `xs` (m, in [0, L])
+    /// and their sines and cosines; a group's padding past them θ = 0,
+    /// whose sines stay exactly 0 through the recurrence and the re-seeds,
+    /// so that every copy of a group's values is a whole group's (fixed
+    /// length, no call to memcpy).
+    #[inline(always)]
+    fn seeds<F: MulAdd>(&self, xs: &[f64]) -> [[f64; GROUP]; 3] {
+        let mut theta = [0.0; GROUP];
+        let (mut s1, mut c1) = ([0.0; GROUP], [1.0; GROUP]);
+        for (p, &x) in xs.iter().take(GROUP).enumerate() {
+            theta[p] = std::f64::consts::PI * x / self.length;
+        }
+        for p in 0..GROUP {
+            (s1[p], c1[p]) = sin_cos::<F>(theta[p]);
+        }
+        [theta, s1, c1]
     }
 
     /// The shapes at up to [`GROUP`] points `xs` (m, in [0, L]): point j's
@@ -230,17 +250,7 @@ impl ContactBasis {
         let (sines, regrouped) = sines.split_at_mut(mt * GROUP);
         // The points' recurrences side by side (independent chains, so they
         // pipeline); each point's arithmetic is its own.
-        // Points past `np` (a group's padding) get θ = 0: their sines stay
-        // exactly 0 through the recurrence and the re-seeds, so every
-        // copy below is a whole group's (fixed length, no call to memcpy).
-        let mut theta = [0.0; GROUP];
-        let (mut s1, mut c1) = ([0.0; GROUP], [1.0; GROUP]);
-        for (p, &x) in xs[..np].iter().enumerate() {
-            theta[p] = std::f64::consts::PI * x / self.length;
-        }
-        for p in 0..GROUP {
-            (s1[p], c1[p]) = sin_cos::<F>(theta[p]);
-        }
+        let [theta, s1, c1] = self.seeds::<F>(xs);
         #[cfg(target_arch = "x86_64")]
         if F::FUSED {
             // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
@@ -250,13 +260,55 @@ impl ContactBasis {
         }
         #[cfg(not(target_arch = "x86_64"))]
         sines_plain::<F>(&theta, &s1, &c1, sines);
-        let out = &mut out[..np * w];
+        self.sums::<F>(sines, 1, regrouped, &mut out[..np * w]);
+    }
+
+    /// Two whole groups' shapes (points `xs`, layout of
+    /// [`ContactBasis::eval_group`]), their sines side by side: the same
+    /// operations on each point as `eval_group`, so the same bits.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn eval_pair(&self, xs: &[f64], sines: &mut [f64], out: &mut [Block]) {
+        type Fused = crate::arith::Fused;
+        let (mt, w) = (self.m_terms, self.width);
+        let (sines, regrouped) = sines.split_at_mut(mt * 2 * GROUP);
+        let (a, b) = (
+            self.seeds::<Fused>(&xs[..GROUP]),
+            self.seeds::<Fused>(&xs[GROUP..]),
+        );
+        let pair = |i: usize| -> [f64; 2 * GROUP] {
+            std::array::from_fn(|p| if p < GROUP { a[i][p] } else { b[i][p - GROUP] })
+        };
+        let (theta, s1, c1) = (pair(0), pair(1), pair(2));
+        // SAFETY: the caller's processor has AVX2.
+        unsafe { sines_avx2(&theta, &s1, &c1, sines) };
+        let (first, second) = out[..2 * GROUP * w].split_at_mut(GROUP * w);
+        self.sums::<Fused>(sines, 2, regrouped, first);
+        self.sums::<Fused>(&sines[GROUP..], 2, regrouped, second);
+    }
+
+    /// A group's shapes into `out` (its points' blocks, `out.len() / width`
+    /// points) from its sines `sines` (term m's at `m·spread·GROUP + p`);
+    /// `regrouped` is the parity layout's scratch.
+    #[inline(always)]
+    fn sums<F: MulAdd>(
+        &self,
+        sines: &[f64],
+        spread: usize,
+        regrouped: &mut [f64],
+        out: &mut [Block],
+    ) {
+        let (mt, w) = (self.m_terms, self.width);
+        let np = out.len() / w;
         if let Some(pl) = &self.parity {
             let nvb = pl.blocks.len();
             let regrouped = &mut regrouped[..(nvb + 1) * GROUP * LANES];
             for (vb, &(q, start, terms)) in pl.blocks.iter().enumerate() {
                 let col = &pl.cols[start..start + terms];
-                let acc = group_sums::<F>(col, &sines[q * GROUP..], 2);
+                let acc = group_sums::<F>(col, &sines[q * spread * GROUP..], 2 * spread);
                 regrouped[vb * GROUP * LANES..(vb + 1) * GROUP * LANES]
                     .copy_from_slice(acc.as_flattened());
             }
@@ -267,7 +319,7 @@ impl ContactBasis {
             let gather = &pl.gather[..w * LANES];
             let last = gather.iter().max().map_or(0, |g| g + (GROUP - 1) * LANES);
             assert!(last < regrouped.len());
-            for p in 0..np {
+            for p in 0..np.min(GROUP) {
                 let r = &regrouped[p * LANES..];
                 for (blk, g) in out[p * w..(p + 1) * w]
                     .iter_mut()
@@ -292,22 +344,32 @@ impl ContactBasis {
             if F::FUSED {
                 // Straight into the points' blocks.
                 // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
-                unsafe { column_avx2(col, sines, 1, &mut out[b..], w, np) };
+                unsafe { column_avx2(col, sines, spread, &mut out[b..], w, np) };
                 continue;
             }
-            let acc = group_sums::<F>(col, sines, 1);
+            let acc = group_sums::<F>(col, sines, spread);
             for p in 0..np {
                 out[p * w + b] = acc[p];
             }
         }
     }
 
-    /// [`ContactBasis::eval_group`] over any number of points.
+    /// [`ContactBasis::eval_group`] over any number of points (fused: two
+    /// groups at a time, [`ContactBasis::eval_pair`]).
     #[inline(always)]
     pub fn eval_points<F: MulAdd>(&self, xs: &[f64], sines: &mut [f64], out: &mut [Block]) {
         let w = self.width;
-        for (g, chunk) in xs.chunks(GROUP).enumerate() {
-            self.eval_group::<F>(chunk, sines, &mut out[g * GROUP * w..]);
+        for (g, chunk) in xs.chunks(2 * GROUP).enumerate() {
+            let out = &mut out[g * 2 * GROUP * w..];
+            #[cfg(target_arch = "x86_64")]
+            if F::FUSED && chunk.len() == 2 * GROUP {
+                // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
+                unsafe { self.eval_pair(chunk, sines, out) };
+                continue;
+            }
+            for (h, half) in chunk.chunks(GROUP).enumerate() {
+                self.eval_group::<F>(half, sines, &mut out[h * GROUP * w..]);
+            }
         }
     }
 
@@ -450,201 +512,4 @@ pub(crate) fn zeros(rows: usize, cols: usize) -> DMatrix<f64> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Amplitudes of `modes` columns over two wires of `m` terms each, every
-    /// column on one parity of terms (alternating), as a symmetric layout's.
-    fn one_parity_amplitudes(m: usize, modes: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(2 * m, modes, |r, i| {
-            let term = r % m;
-            if term % 2 == i % 2 {
-                ((r * 7 + i * 13) as f64 * 0.37).sin() / (1 + term) as f64
-            } else {
-                0.0
-            }
-        })
-    }
-
-    fn values(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
-        let mut sines = vec![0.0; basis.scratch_len()];
-        let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
-        basis.eval_points::<Plain>(xs, &mut sines, &mut out);
-        out.as_flattened().to_vec()
-    }
-
-    /// The portable kernels with fused rounding (`f64::mul_add`): what the
-    /// AVX2 kernels must reproduce.
-    #[derive(Clone, Copy)]
-    struct FusedPortable;
-
-    impl MulAdd for FusedPortable {
-        const FUSED: bool = false;
-        fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-            a.mul_add(b, c)
-        }
-    }
-
-    fn values_with<F: MulAdd>(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
-        let mut sines = vec![0.0; basis.scratch_len()];
-        let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
-        basis.eval_points::<F>(xs, &mut sines, &mut out);
-        out.as_flattened().to_vec()
-    }
-
-    /// The path's seeds of the sine recurrence (`kernels::sin_cos`: a
-    /// point's first term, θ ∈ [0, π], and the re-seeds' (m + 1)θ) are the
-    /// library's `sin_cos` to within an ulp where they are above 1e-3 and
-    /// to within 2⁻⁵³ (an ulp of values in [1/2, 1)) anywhere: on fine
-    /// grids of [0, π] and of [0, 1000π] (M = 1000's last re-seed), at the
-    /// quadrants' edges up to 1000π and their neighbours, and at 0.
-    #[test]
-    fn path_sines_are_the_library_sines_to_an_ulp() {
-        use std::f64::consts::{FRAC_PI_4, PI};
-        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
-        let mut thetas: Vec<f64> = (0..=200_000).map(|j| PI * j as f64 / 200_000.0).collect();
-        thetas.extend((0..=400_000).map(|j| 1000.0 * PI * j as f64 / 400_000.0));
-        for e in 0..=4000 {
-            let edge = e as f64 * FRAC_PI_4;
-            let (mut up, mut down) = (edge, edge);
-            for _ in 0..20 {
-                thetas.extend([up, down]);
-                (up, down) = (up.next_up(), down.next_down());
-            }
-        }
-        let (mut worst_ulps, mut worst_abs) = (0, 0.0_f64);
-        for &theta in thetas.iter().filter(|t| **t >= 0.0) {
-            let (s, c) = kernels::sin_cos::<FusedPortable>(theta);
-            let (s0, c0) = theta.sin_cos();
-            for (got, want) in [(s, s0), (c, c0)] {
-                worst_abs = worst_abs.max((got - want).abs());
-                if want.abs() > 1e-3 {
-                    worst_ulps = worst_ulps.max(ulps(got, want));
-                }
-            }
-        }
-        eprintln!("worst: {worst_ulps} ulps, {worst_abs:e} absolute");
-        assert!(worst_ulps <= 1, "{worst_ulps} ulps");
-        assert!(worst_abs <= f64::EPSILON / 2.0, "{worst_abs:e}");
-    }
-
-    /// The AVX2 kernels (sines, column sums written straight to the points'
-    /// blocks, the parity layout's) give the portable code's values to the
-    /// bit: below and above [`PARITY_FROM`], past a re-seed of the sines
-    /// ([`RESEED`]), with and without a static shape, a last group of
-    /// fewer than [`GROUP`] points.
-    #[test]
-    fn avx2_kernels_keep_the_bits() {
-        if !crate::arith::has_fma() {
-            eprintln!("skipped: this processor has no FMA");
-            return;
-        }
-        let l = 196.6;
-        let xs: Vec<f64> = (0..19).map(|j| (j as f64 * 0.37).fract() * l).collect();
-        for (m, modes) in [(20, 7), (PARITY_FROM + 5, 10), (2 * RESEED + 3, 9)] {
-            let rest: Vec<f64> = (0..m).map(|t| 0.01 / (1 + t) as f64).collect();
-            for a in [
-                one_parity_amplitudes(m, modes),
-                DMatrix::from_fn(2 * m, modes, |r, i| {
-                    ((r * 3 + i * 5) as f64 * 0.21).cos() / (1 + r % m) as f64
-                }),
-            ] {
-                for r in [None, Some(rest.as_slice())] {
-                    let basis = ContactBasis::new(&a, m, l, r);
-                    let got = values_with::<crate::arith::Fused>(&basis, &xs);
-                    let want = values_with::<FusedPortable>(&basis, &xs);
-                    for (g, w) in got.iter().zip(&want) {
-                        assert_eq!(g.to_bits(), w.to_bits(), "M = {m}: {g} against {w}");
-                    }
-                }
-            }
-        }
-    }
-
-    /// [`grid_max`] as first written: one node at a time.
-    fn grid_max_one_by_one(a: &[f64], cells: usize) -> f64 {
-        let period = 2 * cells;
-        let wave: Vec<f64> = (0..period)
-            .map(|r| (std::f64::consts::PI * r as f64 / cells as f64).cos())
-            .collect();
-        let mut best = 0.0f64;
-        for j in 0..=cells {
-            let (mut r, mut f) = (0usize, 0.0);
-            for ak in a {
-                f += ak * wave[r];
-                r = (r + j) % period;
-            }
-            best = best.max(f);
-        }
-        best
-    }
-
-    /// The largest inverse effective mass on the grid: [`grid_max`] gives
-    /// the one-node-at-a-time loop's value to the bit, and the maximum of
-    /// Σφ_i² evaluated directly at the grid's nodes to rounding.
-    #[test]
-    fn max_sum_of_squares_is_the_grid_maximum() {
-        for (m, modes) in [(4, 3), (20, 7), (PARITY_FROM + 5, 10)] {
-            let a: Vec<f64> = (0..2 * m + 1)
-                .map(|k| ((k * 7) as f64 * 0.31).sin())
-                .collect();
-            let cells = 32 * m;
-            assert_eq!(
-                grid_max(&a, cells).to_bits(),
-                grid_max_one_by_one(&a, cells).to_bits()
-            );
-            let l = 196.6;
-            let amplitudes = DMatrix::from_fn(2 * m, modes, |r, i| {
-                ((r * 3 + i * 5) as f64 * 0.21).cos() / (1 + r % m) as f64
-            });
-            let basis = ContactBasis::new(&amplitudes, m, l, None);
-            let direct = (0..=cells)
-                .map(|j| {
-                    basis
-                        .at(j as f64 * l / cells as f64)
-                        .0
-                        .iter()
-                        .map(|p| p * p)
-                        .sum::<f64>()
-                })
-                .fold(0.0, f64::max);
-            let got = basis.max_sum_of_squares(&amplitudes);
-            approx::assert_relative_eq!(got, direct, max_relative = 1e-12);
-        }
-    }
-
-    /// The parity-regrouped kernel gives the full sums' values to the bit
-    /// (padding included), with and without a static shape, and a layout
-    /// with a mixed column keeps the full sums.
-    #[test]
-    fn parity_regrouping_keeps_the_bits() {
-        let (m, l) = (PARITY_FROM + 5, 196.6);
-        let xs: Vec<f64> = (0..19).map(|j| j as f64 * l / 18.0).collect();
-        let rest: Vec<f64> = (0..m)
-            .map(|t| {
-                if t % 2 == 0 {
-                    0.01 / (1 + t) as f64
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        for modes in [1, 5, 10] {
-            let a = one_parity_amplitudes(m, modes);
-            for r in [None, Some(rest.as_slice())] {
-                let basis = ContactBasis::new(&a, m, l, r);
-                assert!(basis.parity.is_some());
-                let mut full = basis.clone();
-                full.parity = None;
-                let (got, want) = (values(&basis, &xs), values(&full, &xs));
-                assert_eq!(got.len(), want.len());
-                for (g, w) in got.iter().zip(&want) {
-                    assert_eq!(g.to_bits(), w.to_bits(), "{g} against {w}");
-                }
-            }
-        }
-        let mut mixed = one_parity_amplitudes(m, 5);
-        mixed[(m + 1, 2)] = 1e-3;
-        assert!(ContactBasis::new(&mixed, m, l, None).parity.is_none());
-    }
-}
+mod tests;

@@ -60,49 +60,60 @@ pub(super) fn sines_plain<F: MulAdd>(
 /// The processor must have AVX.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn quad(v: &[f64; GROUP], h: usize) -> std::arch::x86_64::__m256d {
+unsafe fn quad<const N: usize>(v: &[f64; N], h: usize) -> std::arch::x86_64::__m256d {
     std::arch::x86_64::_mm256_set_pd(v[4 * h + 3], v[4 * h + 2], v[4 * h + 1], v[4 * h])
 }
 
 /// [`sines_plain`] with the points' values in AVX2 registers (they went
-/// through memory at every term): the same multiplications, additions and
-/// re-seeds in the same order, so the same bits. (No closures or array
-/// maps over intrinsics here: those may be compiled without AVX2.)
+/// through memory at every term), for `N` points: a group ([`GROUP`]) or
+/// two side by side (twice the independent chains, so that the
+/// recurrence's latency — a multiplication then an addition per term —
+/// is hidden; term m's values at `sines[m·N + p]`). The same
+/// multiplications, additions and re-seeds in the same order, so the same
+/// bits. (No closures or array maps over intrinsics here: those may be
+/// compiled without AVX2.)
 ///
 /// # Safety
 /// The processor must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(super) unsafe fn sines_avx2(
-    theta: &[f64; GROUP],
-    s1: &[f64; GROUP],
-    c1: &[f64; GROUP],
+pub(super) unsafe fn sines_avx2<const N: usize>(
+    theta: &[f64; N],
+    s1: &[f64; N],
+    c1: &[f64; N],
     sines: &mut [f64],
 ) {
     use std::arch::x86_64::*;
+    const { assert!(N == GROUP || N == 2 * GROUP) };
     const _: () = assert!(GROUP == 2 * LANES);
-    let mt = sines.len() / GROUP;
-    let (sv, cv) = ([quad(s1, 0), quad(s1, 1)], [quad(c1, 0), quad(c1, 1)]);
+    let regs = N / LANES;
+    let mt = sines.len() / N;
+    let (mut sv, mut cv) = ([_mm256_setzero_pd(); 4], [_mm256_setzero_pd(); 4]);
+    for h in 0..regs {
+        (sv[h], cv[h]) = (quad(s1, h), quad(c1, h));
+    }
     let (mut s, mut c) = (sv, cv);
     let out = sines.as_mut_ptr();
     for m in 0..mt {
         if m > 0 && m % RESEED == 0 {
-            let (mut rs, mut rc) = ([0.0; GROUP], [0.0; GROUP]);
-            for p in 0..GROUP {
+            let (mut rs, mut rc) = ([0.0; N], [0.0; N]);
+            for p in 0..N {
                 (rs[p], rc[p]) = sin_cos::<crate::arith::Fused>((m + 1) as f64 * theta[p]);
             }
-            (s, c) = ([quad(&rs, 0), quad(&rs, 1)], [quad(&rc, 0), quad(&rc, 1)]);
+            for h in 0..regs {
+                (s[h], c[h]) = (quad(&rs, h), quad(&rc, h));
+            }
         } else if m > 0 {
-            for h in 0..2 {
+            for h in 0..regs {
                 let next = _mm256_add_pd(_mm256_mul_pd(s[h], cv[h]), _mm256_mul_pd(c[h], sv[h]));
                 c[h] = _mm256_sub_pd(_mm256_mul_pd(c[h], cv[h]), _mm256_mul_pd(s[h], sv[h]));
                 s[h] = next;
             }
         }
-        assert!(sines.len() >= (m + 1) * GROUP);
-        for h in 0..2 {
+        assert!(sines.len() >= (m + 1) * N);
+        for h in 0..regs {
             // SAFETY: in bounds (checked above).
-            unsafe { _mm256_storeu_pd(out.add(m * GROUP + LANES * h), s[h]) };
+            unsafe { _mm256_storeu_pd(out.add(m * N + LANES * h), s[h]) };
         }
     }
 }
