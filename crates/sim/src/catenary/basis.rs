@@ -425,13 +425,20 @@ impl ContactBasis {
     }
 }
 
+/// One period of cos(πr/cells), r = 0..2·cells, by the path's
+/// branch-free kernel (within an ulp of the library's `cos`, and several
+/// times faster: the library's was a fortieth of a whole M = 20 run).
+fn cosine_wave(cells: usize) -> Vec<f64> {
+    (0..2 * cells)
+        .map(|r| kernels::sin_cos::<Plain>(std::f64::consts::PI * r as f64 / cells as f64).1)
+        .collect()
+}
+
 /// max(0, max over j = 0..=cells of Σ_k a_k cos(πkj/cells)), the cosines
-/// from one period of cos(πr/cells).
+/// from one period ([`cosine_wave`]).
 fn grid_max(a: &[f64], cells: usize) -> f64 {
     let period = 2 * cells;
-    let wave: Vec<f64> = (0..period)
-        .map(|r| (std::f64::consts::PI * r as f64 / cells as f64).cos())
-        .collect();
+    let wave = cosine_wave(cells);
     let mut best = 0.0f64;
     // Four nodes at a time: their sums are independent chains, which
     // pipeline (each node's terms are still added in order).

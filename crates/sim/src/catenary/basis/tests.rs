@@ -114,9 +114,7 @@ fn avx2_kernels_keep_the_bits() {
 /// [`grid_max`] as first written: one node at a time.
 fn grid_max_one_by_one(a: &[f64], cells: usize) -> f64 {
     let period = 2 * cells;
-    let wave: Vec<f64> = (0..period)
-        .map(|r| (std::f64::consts::PI * r as f64 / cells as f64).cos())
-        .collect();
+    let wave = cosine_wave(cells);
     let mut best = 0.0f64;
     for j in 0..=cells {
         let (mut r, mut f) = (0usize, 0.0);
