@@ -57,6 +57,14 @@ pub fn blocks_for(n: usize) -> usize {
 /// sums are its own, so a point's values do not depend on its group).
 pub const GROUP: usize = 8;
 
+/// Sine terms up to which the path takes two groups of points at a time
+/// ([`ContactBasis::eval_points`]): their sines (M × 16 values, 16 KiB at
+/// 128 terms) then stay in the first-level cache beside the coefficients
+/// each column streams. Measured on an AMD EPYC (Zen 3, 32 KiB L1d;
+/// alternating runs): a 3-s baseline path at M = 20 14 % faster in pairs,
+/// M = 100 2 %, M = 400 7 % slower.
+pub const PAIRS_UP_TO: usize = 128;
+
 /// Sine terms from which a symmetric layout's shapes are summed over their
 /// own parity's terms only (`ParityLayout`).
 pub const PARITY_FROM: usize = 32;
@@ -354,15 +362,16 @@ impl ContactBasis {
         }
     }
 
-    /// [`ContactBasis::eval_group`] over any number of points (fused: two
-    /// groups at a time, [`ContactBasis::eval_pair`]).
+    /// [`ContactBasis::eval_group`] over any number of points (fused and up
+    /// to [`PAIRS_UP_TO`] terms: two groups at a time,
+    /// their sines side by side).
     #[inline(always)]
     pub fn eval_points<F: MulAdd>(&self, xs: &[f64], sines: &mut [f64], out: &mut [Block]) {
         let w = self.width;
         for (g, chunk) in xs.chunks(2 * GROUP).enumerate() {
             let out = &mut out[g * 2 * GROUP * w..];
             #[cfg(target_arch = "x86_64")]
-            if F::FUSED && chunk.len() == 2 * GROUP {
+            if F::FUSED && chunk.len() == 2 * GROUP && self.m_terms <= PAIRS_UP_TO {
                 // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
                 unsafe { self.eval_pair(chunk, sines, out) };
                 continue;

@@ -81,8 +81,9 @@ fn path_sines_are_the_library_sines_to_an_ulp() {
 /// The AVX2 kernels (sines, column sums written straight to the points'
 /// blocks, the parity layout's) give the portable code's values to the
 /// bit: below and above [`PARITY_FROM`], past a re-seed of the sines
-/// ([`RESEED`]), with and without a static shape, a last group of
-/// fewer than [`GROUP`] points.
+/// ([`RESEED`]) in a pair of groups and alone (past [`PAIRS_UP_TO`]),
+/// with and without a static shape, a pair of groups then a last group
+/// of fewer than [`GROUP`] points.
 #[test]
 fn avx2_kernels_keep_the_bits() {
     if !crate::arith::has_fma() {
@@ -91,7 +92,12 @@ fn avx2_kernels_keep_the_bits() {
     }
     let l = 196.6;
     let xs: Vec<f64> = (0..19).map(|j| (j as f64 * 0.37).fract() * l).collect();
-    for (m, modes) in [(20, 7), (PARITY_FROM + 5, 10), (2 * RESEED + 3, 9)] {
+    for (m, modes) in [
+        (20, 7),
+        (PARITY_FROM + 5, 10),
+        (RESEED + 9, 8),
+        (2 * RESEED + 3, 9),
+    ] {
         let rest: Vec<f64> = (0..m).map(|t| 0.01 / (1 + t) as f64).collect();
         for a in [
             one_parity_amplitudes(m, modes),
