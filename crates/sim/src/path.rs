@@ -429,4 +429,49 @@ mod tests {
         let points = cursor.step_points::<crate::arith::Plain>(&sys, 0).unwrap();
         assert!(on_line(points.as_ptr()), "a chunk at {:p}", points.as_ptr());
     }
+
+    /// A path held a chunk at a time (a long run's) gives every point the
+    /// bits of the path held whole: a point's values are its own, whatever
+    /// its group, pair of groups or chunk (the chunks start at every
+    /// step's point, not at multiples of a pair); one and two
+    /// pantographs, with and without the parity layout and the pairs
+    /// ([`crate::catenary::basis::PAIRS_UP_TO`]), a pre-sag.
+    #[test]
+    fn chunks_give_the_whole_paths_bits() {
+        for (name, m) in [
+            ("baseline", 20),
+            ("baseline", 100),
+            ("baseline", 140),
+            ("baseline-two-pantographs", 40),
+            ("modern-high-speed", 0),
+        ] {
+            let mut spec = crate::reference::system(name).unwrap();
+            if m > 0 {
+                spec.catenary.sine_terms = m;
+            }
+            let m = spec.catenary.sine_terms;
+            spec.duration = spec.duration.min(4.0);
+            let sys = System::from_spec(&spec).unwrap();
+            let whole = shared(&sys).unwrap();
+            let mut cursor = PathCursor::new(&sys);
+            cursor.shared = None;
+            cursor.chunk = aligned([0.0; LANES], (CHUNK + 1) * cursor.stride);
+            cursor.xs = vec![0.0; (CHUNK + 1) * sys.pantographs.len()];
+            cursor.sines = vec![0.0; sys.modes.basis().scratch_len()];
+            let s = cursor.stride;
+            for k in 0..sys.steps {
+                let j = 2 * k;
+                let got = if crate::arith::has_fma() {
+                    cursor.step_points::<crate::arith::Fused>(&sys, j)
+                } else {
+                    cursor.step_points::<crate::arith::Plain>(&sys, j)
+                };
+                let got = got.unwrap();
+                let want = &whole.data()[j * s..j * s + got.len()];
+                for (g, w) in got.as_flattened().iter().zip(want.as_flattened()) {
+                    assert_eq!(g.to_bits(), w.to_bits(), "{name}, M = {m}, point {j}");
+                }
+            }
+        }
+    }
 }
