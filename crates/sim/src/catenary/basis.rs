@@ -108,7 +108,10 @@ struct ParityLayout {
     cols: Aligned<Block>,
     /// Per output value (block b, lane l at b·LANES + l), where its first
     /// point's value is in the regrouped sums (point p's is `p·LANES`
-    /// further); the padding's point to the zeros after the sums.
+    /// further); the padding's point to the zeros after the sums. Every
+    /// entry is below `blocks.len()·GROUP·LANES + LANES` (checked when
+    /// the layout is made), so point p < GROUP's is inside the sums and
+    /// their group of zeros, `(blocks.len() + 1)·GROUP·LANES` values.
     gather: Vec<usize>,
 }
 
@@ -148,6 +151,8 @@ impl ParityLayout {
                 }
             }
         }
+        let end = layout.blocks.len() * GROUP * LANES + LANES;
+        assert!(layout.gather.iter().all(|&g| g < end));
         Some(layout)
     }
 }
@@ -229,19 +234,19 @@ impl ContactBasis {
         self.m_terms * 2 * GROUP + regrouped * GROUP * LANES
     }
 
-    /// The angles θ = πx/L of up to [`GROUP`] points `xs` (m, in [0, L])
+    /// The angles θ = πx/L of up to `N` points `xs` (m, in [0, L])
     /// and their sines and cosines; a group's padding past them θ = 0,
     /// whose sines stay exactly 0 through the recurrence and the re-seeds,
     /// so that every copy of a group's values is a whole group's (fixed
     /// length, no call to memcpy).
     #[inline(always)]
-    fn seeds<F: MulAdd>(&self, xs: &[f64]) -> [[f64; GROUP]; 3] {
-        let mut theta = [0.0; GROUP];
-        let (mut s1, mut c1) = ([0.0; GROUP], [1.0; GROUP]);
-        for (p, &x) in xs.iter().take(GROUP).enumerate() {
+    fn seeds<F: MulAdd, const N: usize>(&self, xs: &[f64]) -> [[f64; N]; 3] {
+        let mut theta = [0.0; N];
+        let (mut s1, mut c1) = ([0.0; N], [1.0; N]);
+        for (p, &x) in xs.iter().take(N).enumerate() {
             theta[p] = std::f64::consts::PI * x / self.length;
         }
-        for p in 0..GROUP {
+        for p in 0..N {
             (s1[p], c1[p]) = sin_cos::<F>(theta[p]);
         }
         [theta, s1, c1]
@@ -258,7 +263,7 @@ impl ContactBasis {
         let (sines, regrouped) = sines.split_at_mut(mt * GROUP);
         // The points' recurrences side by side (independent chains, so they
         // pipeline); each point's arithmetic is its own.
-        let [theta, s1, c1] = self.seeds::<F>(xs);
+        let [theta, s1, c1] = self.seeds::<F, GROUP>(xs);
         #[cfg(target_arch = "x86_64")]
         if F::FUSED {
             // SAFETY: `Fused` runs only where the processor has AVX2 and FMA.
@@ -283,14 +288,7 @@ impl ContactBasis {
         type Fused = crate::arith::Fused;
         let (mt, w) = (self.m_terms, self.width);
         let (sines, regrouped) = sines.split_at_mut(mt * 2 * GROUP);
-        let (a, b) = (
-            self.seeds::<Fused>(&xs[..GROUP]),
-            self.seeds::<Fused>(&xs[GROUP..]),
-        );
-        let pair = |i: usize| -> [f64; 2 * GROUP] {
-            std::array::from_fn(|p| if p < GROUP { a[i][p] } else { b[i][p - GROUP] })
-        };
-        let (theta, s1, c1) = (pair(0), pair(1), pair(2));
+        let [theta, s1, c1] = self.seeds::<Fused, { 2 * GROUP }>(xs);
         // SAFETY: the caller's processor has AVX2.
         unsafe { sines_avx2(&theta, &s1, &c1, sines) };
         let (first, second) = out[..2 * GROUP * w].split_at_mut(GROUP * w);
@@ -322,18 +320,17 @@ impl ContactBasis {
             }
             regrouped[nvb * GROUP * LANES..].fill(0.0);
             // Block by block (one wide store of four gathered values, not
-            // four narrow ones): every index is below the regrouped sums'
-            // end (checked once here, not per value).
+            // four narrow ones), unchecked: the layout's bound on its
+            // indices (`ParityLayout::gather`) keeps them in `r`.
             let gather = &pl.gather[..w * LANES];
-            let last = gather.iter().max().map_or(0, |g| g + (GROUP - 1) * LANES);
-            assert!(last < regrouped.len());
             for p in 0..np.min(GROUP) {
                 let r = &regrouped[p * LANES..];
                 for (blk, g) in out[p * w..(p + 1) * w]
                     .iter_mut()
                     .zip(gather.chunks_exact(LANES))
                 {
-                    // SAFETY: g[l] + p·LANES ≤ `last` (p < GROUP), in bounds.
+                    // SAFETY: g[l] < (nvb + 1)·GROUP·LANES − (GROUP − 1)·LANES
+                    // ≤ r.len(), as p < GROUP.
                     *blk = unsafe {
                         [
                             *r.get_unchecked(g[0]),
