@@ -6,7 +6,7 @@
 //! parity blocks (the solver pancat used before issue 15; with a full mass
 //! matrix, nalgebra's Cholesky reduction around it) and
 //! [`modal_eigen`] (faer), nalgebra's Cholesky of the whole K and
-//! [`StiffnessFactor`] (faer, parity blocks), and [`Modes::compute`]; the
+//! [`StiffnessFactor`] (faer, on K's independent blocks), and [`Modes::compute`]; the
 //! medians over the batches are printed, ms. CPU time is read from
 //! /proc/thread-self/stat (10 ms ticks: each batch repeats a case until it
 //! has run ≥ 0.5 s).

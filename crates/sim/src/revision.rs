@@ -11,7 +11,7 @@
 //! then says which numbers moved (and `results/` is regenerated).
 
 /// The revision of the model's numbers (see the module docs).
-pub const MODEL_REVISION: u32 = 7;
+pub const MODEL_REVISION: u32 = 8;
 
 /// Every revision with the digest of its histories, oldest first; the last
 /// entry is the current model ([`MODEL_REVISION`]). Digests are those of
@@ -38,7 +38,11 @@ pub const MODEL_REVISION: u32 = 7;
 /// and from 65 sine terms the re-seeds) from fdlibm's polynomials, a
 /// group's points side by side, instead of the library's `sin_cos` one
 /// point at a time (within an ulp of it; rounding-level changes; issue
-/// 15).
+/// 15). Revision 8: the eigenproblem solved on every independent block
+/// that the layout's symmetries leave (the classes of equal spans within
+/// each parity), not on the two parity blocks only, so that mode shapes
+/// are exact zeros outside their block instead of rounding there
+/// (rounding-level changes; issue 15).
 pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (1, 0xbb43_c968_9f66_7859),
     (2, 0x1800_a60d_1097_9776),
@@ -47,4 +51,5 @@ pub const MODEL_DIGESTS: &[(u32, u64)] = &[
     (5, 0xc398_8478_64af_98ec),
     (6, 0xac59_6b1b_01da_f31f),
     (7, 0x05c0_9618_fb27_ccc4),
+    (8, 0xbcbc_4d45_084b_1830),
 ];

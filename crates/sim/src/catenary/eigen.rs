@@ -8,9 +8,10 @@
 //! the problem is reduced with the Cholesky factor M = L Lᵀ to the
 //! symmetric `L⁻¹ K L⁻ᵀ` (two triangular solves), whose orthonormal
 //! eigenvectors Q give the mass-normalised modes Γ = L⁻ᵀ Q (ΓᵀMΓ = QᵀQ = I).
-//! Both forms split into the two parity blocks when the elements are
-//! placed symmetrically (see `symmetric_eigen`); so does K's factor
-//! ([`StiffnessFactor`]).
+//! Both forms split into independent blocks where the layout's symmetries
+//! decouple sine terms (the two parities of a layout symmetric about
+//! midspan, and within them the classes of equal spans: see
+//! `decoupled_blocks`); so does K's factor ([`StiffnessFactor`]).
 //!
 //! The dense linear algebra is faer's (blocked Householder
 //! tridiagonalisation, divide and conquer on the tridiagonal matrix,
@@ -36,8 +37,8 @@ use crate::error::SimError;
 /// Eigenvalues ω² (rad²/s², in no particular order) and mass-normalised
 /// eigenvectors (columns, ΓᵀMΓ = I; rows as in [`super::modes::energy_matrices`])
 /// of K Γ = ω² M Γ: the symmetric problem for a diagonal mass matrix, the
-/// generalised one for a full one, each on its parity blocks where the
-/// layout is symmetric. What [`super::Modes::compute`] solves; public for
+/// generalised one for a full one, each on its independent blocks where
+/// the layout's symmetries split it. What [`super::Modes::compute`] solves; public for
 /// the benchmarks (crates/sim/benches/modes.rs).
 pub fn modal_eigen(
     k: &DMatrix<f64>,
@@ -134,11 +135,57 @@ fn faer_cholesky(a: &DMatrix<f64>) -> Option<Mat<f64>> {
     Some(l)
 }
 
-/// The rows of each parity block: index r is term m = r % M + 1 of wire
-/// r / M, parity 0 for odd m.
-fn parity_rows(m_terms: usize) -> [Vec<usize>; 2] {
+/// The rows of the independent blocks of the problem on `mats` (K, and
+/// a full M): the connected components of the graph that links rows r and
+/// c wherever an entry (r, c) of one of them is above its rounding noise,
+/// 16·M·ε of its largest entry (the entries carry rounding errors of about
+/// M·ε relative: the sines come from a recurrence). Components in the
+/// order of their first row, rows ascending; one block of every row where
+/// nothing splits.
+///
+/// A layout's symmetries make the blocks. Point springs placed
+/// symmetrically about midspan do not couple the odd sine terms,
+/// symmetric about L/2, with the even ones: sin(mπ(L − x)/L) = (−1)^(m+1)
+/// sin(mπx/L). N equal spans of the same layout couple term m only with
+/// the terms m' for which m ± m' is a multiple of 2N (the sums of
+/// sin(mπx/L) sin(m'πx/L) over the spans' copies of a point cancel
+/// otherwise): the baseline's 3 spans split its 40 rows at M = 20 into
+/// blocks of 14, 14 and six of 2; the modern catenary's 10 spans its 800
+/// at M = 400 into nine blocks of 80 and two of 40. The entries dropped
+/// between blocks are rounding (the baseline's: below 1e-7 N/m, against
+/// 3e6 N/m for the smallest kept); dropping them moves eigenvalues by
+/// their square and mode shapes by their size over the relative gap to
+/// the nearest mode of another block.
+fn decoupled_blocks(mats: &[&DMatrix<f64>], m_terms: usize) -> Vec<Vec<usize>> {
     let n = 2 * m_terms;
-    [0, 1].map(|p| (0..n).filter(|&r| parity(r, m_terms) == p).collect())
+    let noise: Vec<f64> = mats
+        .iter()
+        .map(|a| 16.0 * m_terms as f64 * f64::EPSILON * a.amax())
+        .collect();
+    let mut seen = vec![false; n];
+    let mut blocks = Vec::new();
+    for first in 0..n {
+        if seen[first] {
+            continue;
+        }
+        seen[first] = true;
+        let mut rows = vec![first];
+        let mut next = 0;
+        while next < rows.len() {
+            let r = rows[next];
+            next += 1;
+            // Column r (the matrices are symmetric: row r).
+            for c in 0..n {
+                if !seen[c] && mats.iter().zip(&noise).any(|(a, &e)| a[(c, r)].abs() > e) {
+                    seen[c] = true;
+                    rows.push(c);
+                }
+            }
+        }
+        rows.sort_unstable();
+        blocks.push(rows);
+    }
+    blocks
 }
 
 /// The submatrix of `a` on `rows` × `rows`.
@@ -146,19 +193,34 @@ fn pick(a: &DMatrix<f64>, rows: &[usize]) -> DMatrix<f64> {
     DMatrix::<f64>::from_fn(rows.len(), rows.len(), |i, j| a[(rows[i], rows[j])])
 }
 
+/// Each block's eigenvalues and eigenvectors from `solve`, placed in the
+/// whole problem's rows (zeros outside the block), blocks in order.
+fn by_blocks(
+    blocks: &[Vec<usize>],
+    n: usize,
+    mut solve: impl FnMut(&[usize]) -> Result<(Vec<f64>, Mat<f64>), SimError>,
+) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
+    let mut values = DVector::<f64>::zeros(n);
+    let mut vectors = zeros(n, n);
+    let mut col = 0;
+    for rows in blocks {
+        let (v, u) = solve(rows)?;
+        for j in 0..rows.len() {
+            values[col] = v[j];
+            for (i, &r) in rows.iter().enumerate() {
+                vectors[(r, col)] = u[(i, j)];
+            }
+            col += 1;
+        }
+    }
+    Ok((values, vectors))
+}
+
 /// Eigenvalues and orthonormal eigenvectors (columns) of the mass-scaled
-/// stiffness matrix `kt` (2M × 2M, messenger terms then contact-wire terms).
-///
-/// Point springs placed symmetrically about midspan (the usual layout: equal
-/// spans, droppers centred) do not couple the odd sine terms, symmetric about
-/// L/2, with the even ones, antisymmetric: sin(mπ(L − x)/L) = (−1)^(m+1)
-/// sin(mπx/L). Then `kt` is two blocks, and solving them apart costs a
-/// quarter of the full problem. The blocks are used when every coupling
-/// entry is below 16·M·ε of the largest entry: below the rounding error of
-/// the entries themselves (M = 20: 7·10⁻¹⁴; the baseline's couplings are
-/// 2·10⁻¹⁵). Dropping them moves eigenvalues by their square and mode
-/// shapes by their size over the relative gap to the nearest mode of the
-/// other parity.
+/// stiffness matrix `kt` (2M × 2M, messenger terms then contact-wire terms),
+/// solved block by block where the layout's symmetries split it
+/// ([`decoupled_blocks`]): blocks of n₁, n₂, … rows cost Σ nᵢ³ against
+/// (Σ nᵢ)³, and every mode shape is exactly zero outside its block.
 pub(crate) fn symmetric_eigen(
     kt: DMatrix<f64>,
     m_terms: usize,
@@ -166,7 +228,7 @@ pub(crate) fn symmetric_eigen(
     symmetric_eigen_with(kt, m_terms, true)
 }
 
-/// [`symmetric_eigen`], with the split into parity blocks allowed or not.
+/// [`symmetric_eigen`], with the split into blocks allowed or not.
 fn symmetric_eigen_with(
     kt: DMatrix<f64>,
     m_terms: usize,
@@ -181,52 +243,12 @@ fn symmetric_eigen_with(
         .ok_or_else(|| SimError::Numerical("the catenary eigenproblem did not converge".into()))
     };
     let n = 2 * m_terms;
-    let (coupling, noise) = parity_coupling(&kt, m_terms);
-    let decoupled = coupling <= noise && m_terms >= 2;
-    if !(decoupled && allow_split) {
+    let blocks = decoupled_blocks(&[&kt], m_terms);
+    if !allow_split || blocks.len() == 1 {
         let (values, vectors) = solve(&kt)?;
         return Ok((DVector::from_vec(values), to_nalgebra(vectors.as_ref())));
     }
-    let mut values = DVector::<f64>::zeros(n);
-    let mut vectors = zeros(n, n);
-    let mut col = 0;
-    for rows in parity_rows(m_terms) {
-        let (v, u) = solve(&pick(&kt, &rows))?;
-        for j in 0..rows.len() {
-            values[col] = v[j];
-            for (i, &r) in rows.iter().enumerate() {
-                vectors[(r, col)] = u[(i, j)];
-            }
-            col += 1;
-        }
-    }
-    Ok((values, vectors))
-}
-
-/// Index r is term m = r % M + 1 of wire r / M; parity 0 for odd m.
-fn parity(r: usize, m_terms: usize) -> usize {
-    (r % m_terms) % 2
-}
-
-/// Largest entry coupling the two parities, and the rounding noise of the
-/// entries below which such couplings are dropped: the entries themselves
-/// carry rounding errors of about M·ε relative (the sines come from a
-/// recurrence).
-fn parity_coupling(a: &DMatrix<f64>, m_terms: usize) -> (f64, f64) {
-    let n = a.nrows();
-    let (mut coupling, mut largest) = (0.0f64, 0.0f64);
-    for c in 0..n {
-        let col = &a.as_slice()[c * n..(c + 1) * n];
-        // Within each wire's M rows the parity alternates 0, 1, 0, ...:
-        // the other parity's rows start at 1 − parity(c).
-        for wire in col.chunks_exact(m_terms) {
-            for v in wire.iter().skip(1 - parity(c, m_terms)).step_by(2) {
-                coupling = coupling.max(v.abs());
-            }
-        }
-        largest = col.iter().fold(largest, |l, v| l.max(v.abs()));
-    }
-    (coupling, 16.0 * m_terms as f64 * f64::EPSILON * largest)
+    by_blocks(&blocks, n, |rows| solve(&pick(&kt, rows)))
 }
 
 /// Eigenvalues and mass-normalised eigenvectors (columns, ΓᵀMΓ = I) of
@@ -239,7 +261,7 @@ pub(crate) fn generalised_eigen(
     generalised_eigen_with(k, mass, m_terms, true)
 }
 
-/// [`generalised_eigen`], with the split into parity blocks allowed or not.
+/// [`generalised_eigen`], with the split into blocks allowed or not.
 fn generalised_eigen_with(
     k: &DMatrix<f64>,
     mass: &DMatrix<f64>,
@@ -247,32 +269,18 @@ fn generalised_eigen_with(
     allow_split: bool,
 ) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
     let n = 2 * m_terms;
-    let (ck, nk) = parity_coupling(k, m_terms);
-    let (cm, nm) = parity_coupling(mass, m_terms);
-    if !(allow_split && ck <= nk && cm <= nm && m_terms >= 2) {
-        return reduced_eigen(k.clone(), mass.clone());
+    let blocks = decoupled_blocks(&[k, mass], m_terms);
+    if !allow_split || blocks.len() == 1 {
+        let (values, gamma) = reduced_eigen(k.clone(), mass.clone())?;
+        return Ok((DVector::from_vec(values), to_nalgebra(gamma.as_ref())));
     }
-    let mut values = DVector::<f64>::zeros(n);
-    let mut vectors = zeros(n, n);
-    let mut col = 0;
-    for rows in parity_rows(m_terms) {
-        let (v, g) = reduced_eigen(pick(k, &rows), pick(mass, &rows))?;
-        for j in 0..rows.len() {
-            values[col] = v[j];
-            for (i, &r) in rows.iter().enumerate() {
-                vectors[(r, col)] = g[(i, j)];
-            }
-            col += 1;
-        }
-    }
-    Ok((values, vectors))
+    by_blocks(&blocks, n, |rows| {
+        reduced_eigen(pick(k, rows), pick(mass, rows))
+    })
 }
 
 /// K Γ = ω² M Γ through L⁻¹ K L⁻ᵀ, M = L Lᵀ.
-fn reduced_eigen(
-    k: DMatrix<f64>,
-    mass: DMatrix<f64>,
-) -> Result<(DVector<f64>, DMatrix<f64>), SimError> {
+fn reduced_eigen(k: DMatrix<f64>, mass: DMatrix<f64>) -> Result<(Vec<f64>, Mat<f64>), SimError> {
     let fail = |what: &str| SimError::Numerical(format!("catenary: {what}"));
     let l = faer_cholesky(&mass)
         .ok_or_else(|| fail("the mass matrix is not positive definite in double precision"))?;
@@ -301,17 +309,17 @@ fn reduced_eigen(
     let (values, mut gamma) =
         faer_eigen(a.as_ref()).ok_or_else(|| fail("the eigenproblem did not converge"))?;
     solve_upper_triangular_in_place(l.transpose(), gamma.as_mut(), Par::Seq);
-    let gamma = to_nalgebra(gamma.as_ref());
-    if gamma.iter().any(|v| !v.is_finite()) {
+    if (0..n).any(|c| (0..n).any(|r| !gamma[(r, c)].is_finite())) {
         return Err(singular());
     }
-    Ok((DVector::from_vec(values), gamma))
+    Ok((values, gamma))
 }
 
 /// The Cholesky factor K = L Lᵀ of the stiffness matrix, for static
-/// solutions K y = f (static stiffness, pre-sag), on the parity blocks
-/// where the layout is symmetric (then each block's factor: a quarter of
-/// the work and half the memory of the full one). Public for the timing
+/// solutions K y = f (static stiffness, pre-sag), on K's independent
+/// blocks where the layout's symmetries split it (`decoupled_blocks`;
+/// two parity blocks: a quarter of the work and half the memory of the
+/// whole factor). Public for the timing
 /// example (crates/sim/examples/eigen_timing.rs).
 #[derive(Debug, Clone)]
 pub struct StiffnessFactor {
@@ -324,13 +332,7 @@ impl StiffnessFactor {
     /// The factor of the stiffness matrix `k` (2M × 2M), or `None` where
     /// it is not positive definite in double precision.
     pub fn new(k: &DMatrix<f64>, m_terms: usize) -> Option<Self> {
-        let (coupling, noise) = parity_coupling(k, m_terms);
-        let blocks = if coupling <= noise && m_terms >= 2 {
-            parity_rows(m_terms).to_vec()
-        } else {
-            vec![(0..k.nrows()).collect()]
-        };
-        let blocks = blocks
+        let blocks = decoupled_blocks(&[k], m_terms)
             .into_iter()
             .map(|rows| faer_cholesky(&pick(k, &rows)).map(|l| (rows, l)))
             .collect::<Option<Vec<_>>>()?;
@@ -365,10 +367,25 @@ mod tests {
     use super::*;
     use crate::Catenary;
 
-    /// The parity blocks of a symmetric layout give the full problem's
-    /// eigenvalues and (up to sign) mode shapes.
+    /// Whether every column of `vectors` is zero outside one of `blocks`
+    /// (exactly: the blocks are solved apart).
+    fn each_in_one_block(vectors: &DMatrix<f64>, blocks: &[Vec<usize>]) -> bool {
+        vectors.column_iter().all(|col| {
+            blocks
+                .iter()
+                .any(|rows| (0..col.len()).all(|r| col[r] == 0.0 || rows.binary_search(&r).is_ok()))
+        })
+    }
+
+    /// The blocks of a layout symmetric about midspan and of equal spans
+    /// (the baseline: 3 spans of 6 centred droppers) give the full
+    /// problem's eigenvalues and (up to sign) mode shapes. Its sine terms
+    /// split into the classes that its symmetries leave coupled: the odd
+    /// terms m = 1, 5, 7, 11, … (m ≡ ±1 mod 6), the even m ≡ ±2 mod 6,
+    /// and each multiple of 3 alone, whose droppers' and towers' couplings
+    /// with the others cancel over the spans — each with both wires' terms.
     #[test]
-    fn parity_blocks_solve_the_full_problem() {
+    fn blocks_solve_the_full_problem() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../studies/systems/baseline.json"
@@ -382,21 +399,25 @@ mod tests {
         };
         let inv_sqrt = mass.map(|v| 1.0 / v.sqrt());
         let kt = DMatrix::from_fn(2 * m, 2 * m, |i, j| k[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
+        let blocks = decoupled_blocks(&[&kt], m);
+        // Row r is term r % M + 1 of wire r / M.
+        let class = |r: usize| {
+            let t = r % m + 1;
+            if t.is_multiple_of(3) {
+                t
+            } else {
+                t % 2
+            }
+        };
+        assert!(m == 20 && blocks.len() == 8, "{blocks:?}");
+        for rows in &blocks {
+            assert!(rows.iter().all(|&r| class(r) == class(rows[0])), "{rows:?}");
+            let expected = if class(rows[0]) < 3 { 14 } else { 2 };
+            assert_eq!(rows.len(), expected, "{rows:?}");
+        }
         let (split_values, split_vectors) = symmetric_eigen_with(kt.clone(), m, true).unwrap();
         let (full_values, full_vectors) = symmetric_eigen_with(kt.clone(), m, false).unwrap();
-        // The split did happen: each eigenvector lives on one parity.
-        let one_parity = (0..2 * m).all(|c| {
-            let odd: f64 = (0..2 * m)
-                .filter(|r| (r % m).is_multiple_of(2))
-                .map(|r| split_vectors[(r, c)].abs())
-                .sum();
-            let even: f64 = (0..2 * m)
-                .filter(|r| (r % m) % 2 == 1)
-                .map(|r| split_vectors[(r, c)].abs())
-                .sum();
-            odd == 0.0 || even == 0.0
-        });
-        assert!(one_parity);
+        assert!(each_in_one_block(&split_vectors, &blocks));
         let sorted = |v: &DVector<f64>| {
             let mut i: Vec<usize> = (0..v.len()).collect();
             i.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
@@ -425,11 +446,12 @@ mod tests {
         }
     }
 
-    /// The generalised problem of a symmetric layout with masses (the
-    /// modern catenary: clamps and steady arms) splits into parity blocks
-    /// whose modes are the full problem's, mass-normalised both ways.
+    /// The generalised problem of a symmetric layout of equal spans with
+    /// masses (the modern catenary: 10 spans with clamps and steady arms)
+    /// splits into blocks whose modes are the full problem's,
+    /// mass-normalised both ways.
     #[test]
-    fn generalised_parity_blocks_solve_the_full_problem() {
+    fn generalised_blocks_solve_the_full_problem() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../studies/systems/modern-high-speed.json"
@@ -443,18 +465,19 @@ mod tests {
         let super::super::element::MassMatrix::Full(mass) = mass else {
             panic!("clamp masses make the mass matrix full")
         };
+        let blocks = decoupled_blocks(&[&k, &mass], m);
+        // Each block has terms of one parity (the layout is symmetric),
+        // and the 10 equal spans split each parity further.
+        for rows in &blocks {
+            assert!(
+                rows.iter().all(|&r| (r % m) % 2 == (rows[0] % m) % 2),
+                "{rows:?}"
+            );
+        }
+        assert!(blocks.len() > 2, "{} blocks", blocks.len());
         let (sv, sg) = generalised_eigen_with(&k, &mass, m, true).unwrap();
         let (fv, fg) = generalised_eigen_with(&k, &mass, m, false).unwrap();
-        // The split happened: every mode lives on one parity.
-        assert!((0..2 * m).all(|c| {
-            let odd = (0..2 * m)
-                .filter(|r| parity(*r, m) == 0)
-                .any(|r| sg[(r, c)] != 0.0);
-            let even = (0..2 * m)
-                .filter(|r| parity(*r, m) == 1)
-                .any(|r| sg[(r, c)] != 0.0);
-            !(odd && even)
-        }));
+        assert!(each_in_one_block(&sg, &blocks));
         let sorted = |v: &DVector<f64>| {
             let mut i: Vec<usize> = (0..v.len()).collect();
             i.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
@@ -472,7 +495,7 @@ mod tests {
         }
     }
 
-    /// K's factor on the parity blocks solves K y = f as nalgebra's
+    /// K's factor on its blocks solves K y = f as nalgebra's
     /// Cholesky of the whole K does (the factor pancat used before), to
     /// κ(K)·2M·ε relative for the baseline at M = 100, and refuses a K that
     /// is not positive definite.
@@ -489,7 +512,7 @@ mod tests {
         let m = cat.sine_terms;
         let (k, _) = super::super::modes::energy_matrices(&cat);
         let factor = StiffnessFactor::new(&k, m).unwrap();
-        assert_eq!(factor.blocks.len(), 2, "the baseline's K splits");
+        assert!(factor.blocks.len() > 2, "the baseline's K splits");
         let reference = nalgebra::Cholesky::new(k.clone()).unwrap();
         // A point load at 37.3 m on the contact wire, and one on each wire.
         let s = super::super::element::sines(m, cat.length, 37.3);

@@ -46,8 +46,9 @@ pub struct Modes {
     /// K's Cholesky factor, for the static solutions. Computed with the
     /// modes, not on first use: it is also the check that K is positive
     /// definite in double precision, and [`Modes::static_stiffness`] has
-    /// no error to return. On the parity blocks it costs under a tenth of
-    /// the eigen-solve (thread CPU time, M = 400: 3–4 ms; M = 1000: 40 ms).
+    /// no error to return. On K's independent blocks it costs under a
+    /// tenth of the eigen-solve (thread CPU time, baseline M = 400: 2.2
+    /// against 29 ms; modern catenary: 1.6 against 11 ms).
     stiffness: StiffnessFactor,
     /// Whether the catenary has a pre-sag (a static profile).
     static_profile: bool,
