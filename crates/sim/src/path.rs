@@ -434,7 +434,8 @@ mod tests {
     /// bits of the path held whole: a point's values are its own, whatever
     /// its group, pair of groups or chunk (the chunks start at every
     /// step's point, not at multiples of a pair); one and two
-    /// pantographs, with and without the parity layout and the pairs
+    /// pantographs, with and without the support layout (an asymmetric
+    /// layout's shapes have every term) and the pairs
     /// ([`crate::catenary::basis::PAIRS_UP_TO`]), a pre-sag.
     #[test]
     fn chunks_give_the_whole_paths_bits() {
@@ -444,14 +445,25 @@ mod tests {
             ("baseline", 140),
             ("baseline-two-pantographs", 40),
             ("modern-high-speed", 0),
+            ("asymmetric", 40),
         ] {
-            let mut spec = crate::reference::system(name).unwrap();
+            let mut spec = if name == "asymmetric" {
+                // The baseline with its droppers off the spans' middles.
+                let mut spec = crate::reference::system("baseline").unwrap();
+                let layout = spec.catenary.layout.as_mut().unwrap();
+                layout.dropper_offsets = Some(vec![3.0, 10.0, 18.0, 29.0, 40.0, 52.0]);
+                spec
+            } else {
+                crate::reference::system(name).unwrap()
+            };
             if m > 0 {
                 spec.catenary.sine_terms = m;
             }
             let m = spec.catenary.sine_terms;
             spec.duration = spec.duration.min(4.0);
             let sys = System::from_spec(&spec).unwrap();
+            let support = sys.modes.basis().has_support_layout();
+            assert_eq!(support, name != "asymmetric", "{name}");
             let whole = shared(&sys).unwrap();
             let mut cursor = PathCursor::new(&sys);
             cursor.shared = None;

@@ -11,10 +11,11 @@
 //! group's points side by side), so
 //! the values are those of the series to rounding (about 1e-15 of a mode's
 //! amplitude) — no interpolation. The integrator evaluates them once per
-//! point of a run's path ([`crate::path`]). For a symmetric layout from
-//! [`PARITY_FROM`] terms, each shape is summed over its own parity's terms
-//! only (the others' coefficients are exact zeros): M·N/2 per point, the
-//! same bits.
+//! point of a run's path ([`crate::path`]). Where the layout's symmetries
+//! leave each shape with a few of the terms (the others' coefficients exact
+//! zeros: a symmetric layout's parity, equal spans' classes), each is
+//! summed over its own terms only ([`GATHER_COST`]): the same bits, in a
+//! fraction of the multiply–adds (a third at the baseline's M = 20).
 
 // Lane loops index several arrays in step; indices say that most plainly.
 #![allow(clippy::needless_range_loop)]
@@ -26,7 +27,7 @@ use crate::arith::{MulAdd, Plain};
 mod kernels;
 #[cfg(target_arch = "x86_64")]
 use kernels::{column_avx2, sines_avx2};
-use kernels::{group_sums, sin_cos, sines_plain};
+use kernels::{group_sums, group_sums_into, sin_cos, sines_plain};
 
 /// Modes are processed this many at a time (one vector register of f64 with AVX2).
 pub const LANES: usize = 4;
@@ -65,9 +66,14 @@ pub const GROUP: usize = 8;
 /// M = 100 2 %, M = 400 7 % slower.
 pub const PAIRS_UP_TO: usize = 128;
 
-/// Sine terms from which a symmetric layout's shapes are summed over their
-/// own parity's terms only (`ParityLayout`).
-pub const PARITY_FROM: usize = 32;
+/// What regrouping one block of sums and gathering one back costs, in
+/// terms of a block's sum (per point): the shapes are summed over their
+/// own terms only ([`SupportLayout`]) where that saves more terms than
+/// this many per regrouped and per output block (measured on an AMD EPYC,
+/// alternating runs of a 3-s baseline path: the parity layout alone at
+/// M = 20, 60 of 100 block-terms with 6 regrouped and 5 output blocks, was
+/// as fast as the whole sums).
+pub const GATHER_COST: usize = 4;
 
 /// The sine recurrence restarts from `sin_cos` every this many terms.
 pub const RESEED: usize = 64;
@@ -85,27 +91,32 @@ pub struct ContactBasis {
     with_rest: bool,
     /// Block column b, term m at `cols[b * m_terms + m]`.
     cols: Aligned<Block>,
-    /// The same columns regrouped by parity, when every one has terms of
-    /// one parity only (a symmetric layout).
-    parity: Option<ParityLayout>,
+    /// The same columns regrouped by their terms, where their exact zeros
+    /// save enough of the sums ([`GATHER_COST`]).
+    support: Option<SupportLayout>,
 }
 
-/// A symmetric layout's shapes have terms of one parity each (the other's
-/// coefficients are exact zeros, from the parity blocks of the
-/// eigen-solve), so the kernel sums each shape over its own parity's terms
-/// only, half the multiply–adds. Skipping exact zeros leaves every sum's
-/// bits as they were (a product with 0 adds ±0, which changes no sum), so
-/// the values are those of the full sums. Used from [`PARITY_FROM`] terms:
-/// below that, gathering the regrouped values back into the modes' order
-/// costs more than the halved sums save (measured: 0.36 against 0.34 ms for
-/// a 3-s baseline path at M = 20; 2.8 against 3.8 ms at M = 100).
+/// Where the layout's symmetries split the eigenproblem into blocks
+/// (`super::eigen::decoupled_blocks`: the two parities of a layout
+/// symmetric about midspan, and within them the classes of equal spans),
+/// each shape has the terms of its block only, the others' coefficients
+/// exact zeros. Then the columns with the same terms (the support) are
+/// regrouped into blocks of their own, and each block is summed over its
+/// support only: the baseline at M = 20 has supports of 7 terms and of 1
+/// (of 20). Skipping exact zeros leaves every sum's bits as they were (a
+/// product with 0 adds ±0, which changes no sum; the terms are added in
+/// the same order), so the values are those of the full sums; they are
+/// gathered back into the modes' blocks.
 #[derive(Debug, Clone)]
-struct ParityLayout {
-    /// Per regrouped block: its parity q (terms m ≡ q mod 2, m from 0),
-    /// where its coefficients start in `cols` and how many terms it has.
-    blocks: Vec<(usize, usize, usize)>,
+struct SupportLayout {
+    /// Per regrouped block: where its coefficients and terms start in
+    /// `cols` and `terms`, and how many terms it has.
+    blocks: Vec<(usize, usize)>,
     /// The regrouped blocks' coefficients, term by term.
     cols: Aligned<Block>,
+    /// Each of those coefficients' term (m from 0, ascending within a
+    /// block; below M).
+    terms: Vec<usize>,
     /// Per output value (block b, lane l at b·LANES + l), where its first
     /// point's value is in the regrouped sums (point p's is `p·LANES`
     /// further); the padding's point to the zeros after the sums. Every
@@ -115,40 +126,74 @@ struct ParityLayout {
     gather: Vec<usize>,
 }
 
-impl ParityLayout {
-    /// From the columns (each `m_terms` coefficients; `None` past the last),
-    /// if each has one parity.
+impl SupportLayout {
+    /// From the columns (each `m_terms` coefficients; `None` past the
+    /// last), where it saves more than it costs ([`GATHER_COST`]).
     fn new(columns: &[Option<Vec<f64>>], m_terms: usize) -> Option<Self> {
-        let parity_of = |c: &[f64]| -> Option<usize> {
-            (0..2).find(|&q| c.iter().skip(1 - q).step_by(2).all(|&v| v == 0.0))
-        };
-        let mut by_parity: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+        // Columns by their support, in the order of its first appearance.
+        let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
         for (slot, c) in columns.iter().enumerate() {
-            if let Some(c) = c {
-                by_parity[parity_of(c)?].push(slot);
+            let Some(c) = c else { continue };
+            let support: Vec<usize> = (0..m_terms).filter(|&t| c[t] != 0.0).collect();
+            match groups.iter_mut().find(|(s, _)| *s == support) {
+                Some((_, slots)) => slots.push(slot),
+                None => groups.push((support, vec![slot])),
             }
         }
-        let regrouped = by_parity[0].len().div_ceil(LANES) + by_parity[1].len().div_ceil(LANES);
-        let mut layout = ParityLayout {
+        // Blocks of LANES columns of one support; the partial blocks left
+        // packed together (first fit, the fullest first), each summed over
+        // the union of its columns' supports: never more terms than apart,
+        // and fewer blocks to regroup.
+        let mut blocks: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+        let mut partial = Vec::new();
+        for (support, slots) in groups {
+            for chunk in slots.chunks(LANES) {
+                if chunk.len() == LANES {
+                    blocks.push((support.clone(), chunk.to_vec()));
+                } else {
+                    partial.push((support.clone(), chunk.to_vec()));
+                }
+            }
+        }
+        partial.sort_by_key(|(_, slots)| std::cmp::Reverse(slots.len()));
+        let packed_from = blocks.len();
+        for (support, slots) in partial {
+            match blocks[packed_from..]
+                .iter_mut()
+                .find(|(_, s)| s.len() + slots.len() <= LANES)
+            {
+                Some((union, s)) => {
+                    union.extend(support);
+                    union.sort_unstable();
+                    union.dedup();
+                    s.extend(slots);
+                }
+                None => blocks.push((support, slots)),
+            }
+        }
+        let cost: usize = blocks.iter().map(|(support, _)| support.len()).sum();
+        let width = columns.len().div_ceil(LANES);
+        if cost + GATHER_COST * (blocks.len() + width) >= width * m_terms {
+            return None;
+        }
+        let mut layout = SupportLayout {
             blocks: Vec::new(),
             cols: aligned([0.0; LANES], 0),
-            gather: vec![regrouped * GROUP * LANES; columns.len()],
+            terms: Vec::new(),
+            gather: vec![blocks.len() * GROUP * LANES; columns.len()],
         };
-        for (q, slots) in by_parity.iter().enumerate() {
-            let terms = (m_terms + 1 - q) / 2;
-            for group in slots.chunks(LANES) {
-                let vb = layout.blocks.len();
-                layout.blocks.push((q, layout.cols.len(), terms));
-                for t in 0..terms {
-                    let mut block = [0.0; LANES];
-                    for (l, &slot) in group.iter().enumerate() {
-                        block[l] = columns[slot].as_ref().map_or(0.0, |c| c[q + 2 * t]);
-                    }
-                    layout.cols.push(block);
+        for (vb, (support, slots)) in blocks.iter().enumerate() {
+            layout.blocks.push((layout.cols.len(), support.len()));
+            for &t in support {
+                let mut block = [0.0; LANES];
+                for (l, &slot) in slots.iter().enumerate() {
+                    block[l] = columns[slot].as_ref().map_or(0.0, |c| c[t]);
                 }
-                for (l, &slot) in group.iter().enumerate() {
-                    layout.gather[slot] = vb * GROUP * LANES + l;
-                }
+                layout.cols.push(block);
+                layout.terms.push(t);
+            }
+            for (l, &slot) in slots.iter().enumerate() {
+                layout.gather[slot] = vb * GROUP * LANES + l;
             }
         }
         let end = layout.blocks.len() * GROUP * LANES + LANES;
@@ -200,9 +245,7 @@ impl ContactBasis {
             width,
             with_rest: rest.is_some(),
             cols,
-            parity: (m_terms >= PARITY_FROM)
-                .then(|| ParityLayout::new(&columns, m_terms))
-                .flatten(),
+            support: SupportLayout::new(&columns, m_terms),
         }
     }
 
@@ -219,6 +262,12 @@ impl ContactBasis {
         blocks_for(self.modes)
     }
 
+    /// Whether the shapes are summed over their supports ([`SupportLayout`]).
+    #[cfg(test)]
+    pub(crate) fn has_support_layout(&self) -> bool {
+        self.support.is_some()
+    }
+
     /// Whether each point's last block holds the static shape.
     #[inline(always)]
     pub fn with_rest(&self) -> bool {
@@ -228,9 +277,9 @@ impl ContactBasis {
     /// Scratch length [`ContactBasis::eval_group`] and
     /// [`ContactBasis::eval_points`] need.
     pub fn scratch_len(&self) -> usize {
-        // Two groups' sines, then with the parity layout its sums and a
+        // Two groups' sines, then with the support layout its sums and a
         // group's zeros.
-        let regrouped = self.parity.as_ref().map_or(0, |p| p.blocks.len() + 1);
+        let regrouped = self.support.as_ref().map_or(0, |p| p.blocks.len() + 1);
         self.m_terms * 2 * GROUP + regrouped * GROUP * LANES
     }
 
@@ -298,7 +347,7 @@ impl ContactBasis {
 
     /// A group's shapes into `out` (its points' blocks, `out.len() / width`
     /// points) from its sines `sines` (term m's at `m·spread·GROUP + p`);
-    /// `regrouped` is the parity layout's scratch.
+    /// `regrouped` is the support layout's scratch.
     #[inline(always)]
     fn sums<F: MulAdd>(
         &self,
@@ -309,19 +358,22 @@ impl ContactBasis {
     ) {
         let (mt, w) = (self.m_terms, self.width);
         let np = out.len() / w;
-        if let Some(pl) = &self.parity {
+        if let Some(pl) = &self.support {
             let nvb = pl.blocks.len();
             let regrouped = &mut regrouped[..(nvb + 1) * GROUP * LANES];
-            for (vb, &(q, start, terms)) in pl.blocks.iter().enumerate() {
-                let col = &pl.cols[start..start + terms];
-                let acc = group_sums::<F>(col, &sines[q * spread * GROUP..], 2 * spread);
-                regrouped[vb * GROUP * LANES..(vb + 1) * GROUP * LANES]
-                    .copy_from_slice(acc.as_flattened());
+            let (sums, zeros) = regrouped.split_at_mut(nvb * GROUP * LANES);
+            let (groups, _) = sums.as_chunks_mut::<{ GROUP * LANES }>();
+            for (&(start, len), acc) in pl.blocks.iter().zip(groups) {
+                let col = &pl.cols[start..start + len];
+                let terms = &pl.terms[start..start + len];
+                let (acc, _) = acc.as_chunks_mut::<LANES>();
+                let acc: &mut [Block; GROUP] = acc.try_into().unwrap();
+                group_sums_into::<F>(col, terms, sines, spread, acc);
             }
-            regrouped[nvb * GROUP * LANES..].fill(0.0);
+            zeros.fill(0.0);
             // Block by block (one wide store of four gathered values, not
             // four narrow ones), unchecked: the layout's bound on its
-            // indices (`ParityLayout::gather`) keeps them in `r`.
+            // indices (`SupportLayout::gather`) keeps them in `r`.
             let gather = &pl.gather[..w * LANES];
             for p in 0..np.min(GROUP) {
                 let r = &regrouped[p * LANES..];

@@ -131,15 +131,44 @@ pub(super) fn group_sums<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize)
         unsafe { column_avx2(col, sines, stride, &mut acc, 1, GROUP) };
         return acc;
     }
-    column::<F>(col, sines, stride, &mut acc);
+    column::<F>(col, |t| t * stride * GROUP, sines, &mut acc);
     acc
 }
 
-/// [`group_sums`]' portable kernel.
+/// [`group_sums`] over the terms `terms` (ascending, one per coefficient
+/// of `col`), into `out`: `out[p] = Σ_t col[t]·sines[terms[t]·spread·GROUP
+/// + p]`.
 #[inline(always)]
-fn column<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize, acc: &mut [Block; GROUP]) {
+pub(super) fn group_sums_into<F: MulAdd>(
+    col: &[Block],
+    terms: &[usize],
+    sines: &[f64],
+    spread: usize,
+    out: &mut [Block; GROUP],
+) {
+    assert_eq!(col.len(), terms.len());
+    let row = |t: usize| terms[t] * spread * GROUP;
+    #[cfg(target_arch = "x86_64")]
+    if F::FUSED {
+        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
+        // (crate::arith).
+        unsafe { column_avx2_by(col, row, sines, out, 1, GROUP) };
+        return;
+    }
+    *out = [[0.0; LANES]; GROUP];
+    column::<F>(col, row, sines, out);
+}
+
+/// [`group_sums`]' portable kernel, term t's sines at `sines[row(t)..]`.
+#[inline(always)]
+fn column<F: MulAdd>(
+    col: &[Block],
+    row: impl Fn(usize) -> usize,
+    sines: &[f64],
+    acc: &mut [Block; GROUP],
+) {
     for (t, c) in col.iter().enumerate() {
-        let r = t * stride * GROUP;
+        let r = row(t);
         let s: &[f64; GROUP] = sines[r..r + GROUP].try_into().unwrap();
         for p in 0..GROUP {
             acc[p] = F::scale_add(s[p], *c, acc[p]);
@@ -175,19 +204,40 @@ pub(super) unsafe fn column_avx2(
     step: usize,
     np: usize,
 ) {
+    // SAFETY: the same target features.
+    unsafe { column_avx2_by(col, |t| t * stride * GROUP, sines, out, step, np) }
+}
+
+/// [`column_avx2`] with term t's sines at `sines[row(t)..]` (`row`
+/// increasing), as [`column()`] takes them.
+///
+/// # Safety
+/// The processor must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+pub(super) unsafe fn column_avx2_by(
+    col: &[Block],
+    row: impl Fn(usize) -> usize,
+    sines: &[f64],
+    out: &mut [Block],
+    step: usize,
+    np: usize,
+) {
     use std::arch::x86_64::*;
     const _: () = assert!(GROUP == 2 * LANES);
     let np = np.min(GROUP);
     if col.is_empty() || np == 0 {
         return;
     }
-    assert!(sines.len() >= ((col.len() - 1) * stride + 1) * GROUP);
+    // (The last term's row is the largest.)
+    assert!(sines.len() >= row(col.len() - 1) + GROUP);
     assert!(out.len() > (np - 1) * step);
     // a[l][h]: mode l's sums at points 4h..4h + 4.
     let mut a = [[_mm256_setzero_pd(); 2]; LANES];
     let s = sines.as_ptr();
     for (t, c) in col.iter().enumerate() {
-        let r = t * stride * GROUP;
+        let r = row(t);
         // SAFETY: in bounds (checked above); unaligned loads.
         let (lo, hi) = unsafe { (_mm256_loadu_pd(s.add(r)), _mm256_loadu_pd(s.add(r + LANES))) };
         for l in 0..LANES {

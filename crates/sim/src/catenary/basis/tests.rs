@@ -16,6 +16,26 @@ fn one_parity_amplitudes(m: usize, modes: usize) -> DMatrix<f64> {
     })
 }
 
+/// Amplitudes of `modes` columns over two wires of `m` terms each, on
+/// the classes of terms of a layout of 3 equal spans (the baseline's:
+/// `super::super::eigen::decoupled_blocks`): in turn the terms m ≡ ±1
+/// mod 6, those ≡ ±2 mod 6, and one multiple of 3 alone.
+fn class_amplitudes(m: usize, modes: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(2 * m, modes, |r, i| {
+        let term = r % m + 1;
+        let on = match i % 3 {
+            0 => term % 6 == 1 || term % 6 == 5,
+            1 => term % 6 == 2 || term % 6 == 4,
+            _ => term == 3 * (1 + (i / 3) % (m / 3)),
+        };
+        if on {
+            ((r * 7 + i * 13) as f64 * 0.37).sin() / term as f64
+        } else {
+            0.0
+        }
+    })
+}
+
 fn values(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
     let mut sines = vec![0.0; basis.scratch_len()];
     let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
@@ -79,8 +99,8 @@ fn path_sines_are_the_library_sines_to_an_ulp() {
 }
 
 /// The AVX2 kernels (sines, column sums written straight to the points'
-/// blocks, the parity layout's) give the portable code's values to the
-/// bit: below and above [`PARITY_FROM`], past a re-seed of the sines
+/// blocks, the support layout's) give the portable code's values to the
+/// bit: with and without the support layout, past a re-seed of the sines
 /// ([`RESEED`]) in a pair of groups and alone (past [`PAIRS_UP_TO`]),
 /// with and without a static shape, a pair of groups then a last group
 /// of fewer than [`GROUP`] points.
@@ -92,15 +112,11 @@ fn avx2_kernels_keep_the_bits() {
     }
     let l = 196.6;
     let xs: Vec<f64> = (0..19).map(|j| (j as f64 * 0.37).fract() * l).collect();
-    for (m, modes) in [
-        (20, 7),
-        (PARITY_FROM + 5, 10),
-        (RESEED + 9, 8),
-        (2 * RESEED + 3, 9),
-    ] {
+    for (m, modes) in [(20, 7), (37, 10), (RESEED + 9, 8), (2 * RESEED + 3, 9)] {
         let rest: Vec<f64> = (0..m).map(|t| 0.01 / (1 + t) as f64).collect();
         for a in [
             one_parity_amplitudes(m, modes),
+            class_amplitudes(m, modes),
             DMatrix::from_fn(2 * m, modes, |r, i| {
                 ((r * 3 + i * 5) as f64 * 0.21).cos() / (1 + r % m) as f64
             }),
@@ -138,7 +154,7 @@ fn grid_max_one_by_one(a: &[f64], cells: usize) -> f64 {
 /// Σφ_i² evaluated directly at the grid's nodes to rounding.
 #[test]
 fn max_sum_of_squares_is_the_grid_maximum() {
-    for (m, modes) in [(4, 3), (20, 7), (PARITY_FROM + 5, 10)] {
+    for (m, modes) in [(4, 3), (20, 7), (37, 10)] {
         let a: Vec<f64> = (0..2 * m + 1)
             .map(|k| ((k * 7) as f64 * 0.31).sin())
             .collect();
@@ -167,12 +183,14 @@ fn max_sum_of_squares_is_the_grid_maximum() {
     }
 }
 
-/// The parity-regrouped kernel gives the full sums' values to the bit
-/// (padding included), with and without a static shape, and a layout
-/// with a mixed column keeps the full sums.
+/// The kernel regrouped by the columns' supports gives the full sums'
+/// values to the bit (padding included), with and without a static shape,
+/// for one parity per column (a symmetric layout's) and for the classes
+/// of equal spans; a layout whose columns have every term keeps the full
+/// sums.
 #[test]
-fn parity_regrouping_keeps_the_bits() {
-    let (m, l) = (PARITY_FROM + 5, 196.6);
+fn support_regrouping_keeps_the_bits() {
+    let (m, l) = (37, 196.6);
     let xs: Vec<f64> = (0..19).map(|j| j as f64 * l / 18.0).collect();
     let rest: Vec<f64> = (0..m)
         .map(|t| {
@@ -183,21 +201,21 @@ fn parity_regrouping_keeps_the_bits() {
             }
         })
         .collect();
-    for modes in [1, 5, 10] {
-        let a = one_parity_amplitudes(m, modes);
-        for r in [None, Some(rest.as_slice())] {
-            let basis = ContactBasis::new(&a, m, l, r);
-            assert!(basis.parity.is_some());
-            let mut full = basis.clone();
-            full.parity = None;
-            let (got, want) = (values(&basis, &xs), values(&full, &xs));
-            assert_eq!(got.len(), want.len());
-            for (g, w) in got.iter().zip(&want) {
-                assert_eq!(g.to_bits(), w.to_bits(), "{g} against {w}");
+    for modes in [1, 5, 10, 23] {
+        for a in [one_parity_amplitudes(m, modes), class_amplitudes(m, modes)] {
+            for r in [None, Some(rest.as_slice())] {
+                let basis = ContactBasis::new(&a, m, l, r);
+                assert!(basis.support.is_some(), "{modes} modes");
+                let mut full = basis.clone();
+                full.support = None;
+                let (got, want) = (values(&basis, &xs), values(&full, &xs));
+                assert_eq!(got.len(), want.len());
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(g.to_bits(), w.to_bits(), "{g} against {w}");
+                }
             }
         }
     }
-    let mut mixed = one_parity_amplitudes(m, 5);
-    mixed[(m + 1, 2)] = 1e-3;
-    assert!(ContactBasis::new(&mixed, m, l, None).parity.is_none());
+    let dense = DMatrix::from_fn(2 * m, 5, |r, i| ((r * 3 + i * 5) as f64 * 0.21).cos());
+    assert!(ContactBasis::new(&dense, m, l, None).support.is_none());
 }
