@@ -174,11 +174,14 @@ fn decoupled_blocks(mats: &[&DMatrix<f64>], m_terms: usize) -> Vec<Vec<usize>> {
         while next < rows.len() {
             let r = rows[next];
             next += 1;
-            // Column r (the matrices are symmetric: row r).
-            for c in 0..n {
-                if !seen[c] && mats.iter().zip(&noise).any(|(a, &e)| a[(c, r)].abs() > e) {
-                    seen[c] = true;
-                    rows.push(c);
+            // Column r (the matrices are symmetric: row r), contiguous.
+            for (a, &e) in mats.iter().zip(&noise) {
+                let col = &a.as_slice()[r * n..(r + 1) * n];
+                for (c, v) in col.iter().enumerate() {
+                    if v.abs() > e && !seen[c] {
+                        seen[c] = true;
+                        rows.push(c);
+                    }
                 }
             }
         }
