@@ -68,7 +68,7 @@ pub const PAIRS_UP_TO: usize = 128;
 
 /// What regrouping one block of sums and gathering one back costs, in
 /// terms of a block's sum (per point): the shapes are summed over their
-/// own terms only ([`SupportLayout`]) where that saves more terms than
+/// own terms only (`SupportLayout`) where that saves more terms than
 /// this many per regrouped and per output block (measured on an AMD EPYC,
 /// alternating runs of a 3-s baseline path: the parity layout alone at
 /// M = 20, 60 of 100 block-terms with 6 regrouped and 5 output blocks, was
