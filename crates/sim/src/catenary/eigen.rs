@@ -146,12 +146,14 @@ fn faer_cholesky(a: &DMatrix<f64>) -> Option<Mat<f64>> {
 /// A layout's symmetries make the blocks. Point springs placed
 /// symmetrically about midspan do not couple the odd sine terms,
 /// symmetric about L/2, with the even ones: sin(mπ(L − x)/L) = (−1)^(m+1)
-/// sin(mπx/L). N equal spans of the same layout couple term m only with
-/// the terms m' for which m ± m' is a multiple of 2N (the sums of
-/// sin(mπx/L) sin(m'πx/L) over the spans' copies of a point cancel
-/// otherwise): the baseline's 3 spans split its 40 rows at M = 20 into
-/// blocks of 14, 14 and six of 2; the modern catenary's 10 spans its 800
-/// at M = 400 into nine blocks of 80 and two of 40. The entries dropped
+/// sin(mπx/L). Within a parity, N equal spans of the same layout couple
+/// term m only with the terms m' for which m − m' or m + m' is a multiple
+/// of 2N (the sums of sin(mπx/L) sin(m'πx/L) over the spans' copies of a
+/// point cancel otherwise), and equally spaced droppers can decouple more
+/// (the discrete orthogonality of sines at equal spacings): the baseline's
+/// 3 spans split its 40 rows at M = 20 into blocks of 14, 14 and six of 2;
+/// the modern catenary's 10 spans its 800 at M = 400 into nine blocks of
+/// 80 and two of 40. The entries dropped
 /// between blocks are rounding (the baseline's: below 1e-7 N/m, against
 /// 3e6 N/m for the smallest kept); dropping them moves eigenvalues by
 /// their square and mode shapes by their size over the relative gap to
@@ -385,8 +387,9 @@ mod tests {
     /// problem's eigenvalues and (up to sign) mode shapes. Its sine terms
     /// split into the classes that its symmetries leave coupled: the odd
     /// terms m = 1, 5, 7, 11, … (m ≡ ±1 mod 6), the even m ≡ ±2 mod 6,
-    /// and each multiple of 3 alone, whose droppers' and towers' couplings
-    /// with the others cancel over the spans — each with both wires' terms.
+    /// and each multiple of 3 alone (its sine vanishes at the towers, and
+    /// its couplings over each span's six equally spaced droppers cancel)
+    /// — each with both wires' terms.
     #[test]
     fn blocks_solve_the_full_problem() {
         let path = concat!(
