@@ -463,24 +463,52 @@ impl ContactBasis {
     /// max over x of Σφ_i(x)² (1/kg: the wire's largest inverse effective
     /// mass at a point), over the grid x_j = jL/(32M), j = 0..=32M.
     ///
-    /// Σ_i φ_i² = sᵀGs with G = BBᵀ (M × M) and s_m = sin(mθ), θ = πx/L,
-    /// which is the cosine series Σ_k a_k cos(kθ), k = 0..2M; it is
-    /// evaluated at the grid's nodes from one period of cos(πr/cells).
+    /// With s_m = sin(mθ), θ = πx/L, and mode i's contact-wire terms
+    /// B_mi, Σ_i φ_i² = Σ_i Σ_m Σ_n B_mi B_ni s_m s_n is the cosine series
+    /// Σ_k a_k cos(kθ), k = 0..2M (sin(mθ) sin(nθ) = ½(cos((m − n)θ) −
+    /// cos((m + n)θ))), each mode's products taken over its nonzero terms
+    /// only (a symmetric layout's or equal spans' modes have a few: the
+    /// long section's at M = 1500 about 75); the series is evaluated at the
+    /// grid's nodes by [`grid_max`].
     pub fn max_sum_of_squares(&self, amplitudes: &DMatrix<f64>) -> f64 {
         let mt = self.m_terms;
-        let b = amplitudes.rows(mt, mt);
-        let g = b * b.transpose();
         let mut a = vec![0.0; 2 * mt + 1];
-        for m in 0..mt {
-            for n in 0..mt {
-                // sin(m'θ) sin(n'θ) = ½(cos((m'−n')θ) − cos((m'+n')θ)), m' = m + 1.
-                let v = 0.5 * g[(m, n)];
-                a[m.abs_diff(n)] += v;
-                a[m + n + 2] -= v;
+        let mut support = Vec::with_capacity(mt);
+        for column in amplitudes.column_iter() {
+            let b = &column.as_slice()[mt..2 * mt];
+            support.clear();
+            support.extend((0..mt).filter(|&m| b[m] != 0.0));
+            for &m in &support {
+                for &n in &support {
+                    // Terms m + 1 and n + 1.
+                    let v = 0.5 * b[m] * b[n];
+                    a[m.abs_diff(n)] += v;
+                    a[m + n + 2] -= v;
+                }
             }
         }
         grid_max(&a, 32 * mt.max(4))
     }
+}
+
+/// Series of more terms than this are evaluated on the grid by a DCT
+/// ([`grid_values_by_dct`]) instead of term by term.
+const DCT_FROM: usize = 129;
+
+/// Σ_k a_k cos(πkj/cells), j = 0..=cells (`a.len()` ≤ cells), by the
+/// type-1 DCT of rustdct (an FFT of 2·cells points: O(cells·log cells),
+/// against (cells + 1)·`a.len()` term by term; equal to rounding, the
+/// test `grid_max_by_dct_is_the_sums_to_rounding`).
+fn grid_values_by_dct(a: &[f64], cells: usize) -> Vec<f64> {
+    // rustdct's DCT-I of x_0..x_cells: ½(x_0 + (−1)^j x_cells) +
+    // Σ_{0<k<cells} x_k cos(πkj/cells); here x_cells = 0 and x_0 = 2a_0.
+    let mut x = vec![0.0; cells + 1];
+    x[..a.len()].copy_from_slice(a);
+    x[0] *= 2.0;
+    rustdct::DctPlanner::new()
+        .plan_dct1(cells + 1)
+        .process_dct1(&mut x);
+    x
 }
 
 /// One period of cos(πr/cells), r = 0..2·cells, by the path's
@@ -492,9 +520,13 @@ fn cosine_wave(cells: usize) -> Vec<f64> {
         .collect()
 }
 
-/// max(0, max over j = 0..=cells of Σ_k a_k cos(πkj/cells)), the cosines
-/// from one period ([`cosine_wave`]).
+/// max(0, max over j = 0..=cells of Σ_k a_k cos(πkj/cells)): term by
+/// term, the cosines from one period ([`cosine_wave`]), or from
+/// [`DCT_FROM`] terms by [`grid_values_by_dct`].
 fn grid_max(a: &[f64], cells: usize) -> f64 {
+    if a.len() >= DCT_FROM && a.len() <= cells {
+        return grid_values_by_dct(a, cells).into_iter().fold(0.0, f64::max);
+    }
     let period = 2 * cells;
     let wave = cosine_wave(cells);
     let mut best = 0.0f64;

@@ -149,20 +149,51 @@ fn grid_max_one_by_one(a: &[f64], cells: usize) -> f64 {
     best
 }
 
+/// The grid's values by the DCT are the term-by-term sums to rounding
+/// (4·log₂(2·cells)·ε of Σ|a_k|), and its maximum theirs.
+#[test]
+fn grid_max_by_dct_is_the_sums_to_rounding() {
+    for m in [DCT_FROM / 2, 100, 400] {
+        let a: Vec<f64> = (0..2 * m + 1)
+            .map(|k| ((k * 7) as f64 * 0.31).sin() / (1 + k) as f64)
+            .collect();
+        let cells = 32 * m;
+        let by_dct = grid_values_by_dct(&a, cells);
+        let scale: f64 = a.iter().map(|v| v.abs()).sum();
+        let tol = 4.0 * ((2 * cells) as f64).log2() * f64::EPSILON * scale;
+        let mut worst = 0.0f64;
+        for (j, v) in by_dct.iter().enumerate() {
+            let direct: f64 = a
+                .iter()
+                .enumerate()
+                .map(|(k, ak)| ak * (std::f64::consts::PI * (k * j) as f64 / cells as f64).cos())
+                .sum();
+            worst = worst.max((v - direct).abs());
+        }
+        assert!(worst <= tol, "M = {m}: {worst:e} against {tol:e}");
+        let max = by_dct.iter().fold(0.0, |b: f64, v| b.max(*v));
+        approx::assert_abs_diff_eq!(grid_max(&a, cells), max.max(0.0), epsilon = 0.0);
+        approx::assert_abs_diff_eq!(grid_max_one_by_one(&a, cells), max, epsilon = tol);
+    }
+}
+
 /// The largest inverse effective mass on the grid: [`grid_max`] gives
-/// the one-node-at-a-time loop's value to the bit, and the maximum of
-/// Σφ_i² evaluated directly at the grid's nodes to rounding.
+/// the one-node-at-a-time loop's value to the bit below [`DCT_FROM`]
+/// terms, and the maximum of Σφ_i² evaluated directly at the grid's nodes
+/// to rounding (above [`DCT_FROM`] too).
 #[test]
 fn max_sum_of_squares_is_the_grid_maximum() {
-    for (m, modes) in [(4, 3), (20, 7), (37, 10)] {
+    for (m, modes) in [(4, 3), (20, 7), (37, 10), (80, 9)] {
         let a: Vec<f64> = (0..2 * m + 1)
             .map(|k| ((k * 7) as f64 * 0.31).sin())
             .collect();
         let cells = 32 * m;
-        assert_eq!(
-            grid_max(&a, cells).to_bits(),
-            grid_max_one_by_one(&a, cells).to_bits()
-        );
+        if a.len() < DCT_FROM {
+            assert_eq!(
+                grid_max(&a, cells).to_bits(),
+                grid_max_one_by_one(&a, cells).to_bits()
+            );
+        }
         let l = 196.6;
         let amplitudes = DMatrix::from_fn(2 * m, modes, |r, i| {
             ((r * 3 + i * 5) as f64 * 0.21).cos() / (1 + r % m) as f64
