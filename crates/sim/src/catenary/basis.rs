@@ -183,6 +183,8 @@ impl SupportLayout {
             gather: vec![blocks.len() * GROUP * LANES; columns.len()],
         };
         for (vb, (support, slots)) in blocks.iter().enumerate() {
+            // The kernel's bounds check takes the last term as the largest.
+            assert!(support.windows(2).all(|w| w[0] < w[1]));
             layout.blocks.push((layout.cols.len(), support.len()));
             for &t in support {
                 let mut block = [0.0; LANES];
