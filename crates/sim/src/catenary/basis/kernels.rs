@@ -147,15 +147,17 @@ pub(super) fn group_sums_into<F: MulAdd>(
     out: &mut [Block; GROUP],
 ) {
     assert_eq!(col.len(), terms.len());
+    // (A column of no terms, e.g. a messenger mode's where the wires are
+    // not coupled, sums to zeros; the kernel below writes nothing then.)
+    *out = [[0.0; LANES]; GROUP];
     let row = |t: usize| terms[t] * spread * GROUP;
     #[cfg(target_arch = "x86_64")]
-    if F::FUSED {
+    if F::FUSED && !col.is_empty() {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
         // (crate::arith).
         unsafe { column_avx2_by(col, row, sines, out, 1, GROUP) };
         return;
     }
-    *out = [[0.0; LANES]; GROUP];
     column::<F>(col, row, sines, out);
 }
 

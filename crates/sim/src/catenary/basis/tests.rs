@@ -36,8 +36,10 @@ fn class_amplitudes(m: usize, modes: usize) -> DMatrix<f64> {
     })
 }
 
+/// The shapes at `xs` (the scratch starts as NaN: no value may depend on
+/// what it held).
 fn values(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
-    let mut sines = vec![0.0; basis.scratch_len()];
+    let mut sines = vec![f64::NAN; basis.scratch_len()];
     let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
     basis.eval_points::<Plain>(xs, &mut sines, &mut out);
     out.as_flattened().to_vec()
@@ -56,7 +58,7 @@ impl MulAdd for FusedPortable {
 }
 
 fn values_with<F: MulAdd>(basis: &ContactBasis, xs: &[f64]) -> Vec<f64> {
-    let mut sines = vec![0.0; basis.scratch_len()];
+    let mut sines = vec![f64::NAN; basis.scratch_len()];
     let mut out = vec![[f64::NAN; LANES]; xs.len() * basis.width()];
     basis.eval_points::<F>(xs, &mut sines, &mut out);
     out.as_flattened().to_vec()
@@ -233,7 +235,17 @@ fn support_regrouping_keeps_the_bits() {
         })
         .collect();
     for modes in [1, 5, 10, 23] {
-        for a in [one_parity_amplitudes(m, modes), class_amplitudes(m, modes)] {
+        // Also with four columns of no contact-wire terms (messenger
+        // modes of uncoupled wires): a regrouped block of no terms.
+        let mut uncoupled = class_amplitudes(m, modes + 4);
+        for i in modes..modes + 4 {
+            uncoupled.view_mut((m, i), (m, 1)).fill(0.0);
+        }
+        for a in [
+            one_parity_amplitudes(m, modes),
+            class_amplitudes(m, modes),
+            uncoupled,
+        ] {
             for r in [None, Some(rest.as_slice())] {
                 let basis = ContactBasis::new(&a, m, l, r);
                 assert!(basis.support.is_some(), "{modes} modes");
@@ -243,6 +255,15 @@ fn support_regrouping_keeps_the_bits() {
                 assert_eq!(got.len(), want.len());
                 for (g, w) in got.iter().zip(&want) {
                     assert_eq!(g.to_bits(), w.to_bits(), "{g} against {w}");
+                }
+                if crate::arith::has_fma() {
+                    // The AVX2 kernels' regrouped sums too.
+                    type Fused = crate::arith::Fused;
+                    let got = values_with::<Fused>(&basis, &xs);
+                    let want = values_with::<Fused>(&full, &xs);
+                    for (g, w) in got.iter().zip(&want) {
+                        assert_eq!(g.to_bits(), w.to_bits(), "fused: {g} against {w}");
+                    }
                 }
             }
         }
