@@ -27,7 +27,7 @@ use crate::arith::{MulAdd, Plain};
 mod kernels;
 #[cfg(target_arch = "x86_64")]
 use kernels::{column_avx2, sines_avx2};
-use kernels::{group_sums, group_sums_into, sin_cos, sines_plain};
+use kernels::{group_sums, sin_cos, sines_plain};
 
 /// Modes are processed this many at a time (one vector register of f64 with AVX2).
 pub const LANES: usize = 4;
@@ -370,7 +370,7 @@ impl ContactBasis {
                 let terms = &pl.terms[start..start + len];
                 let (acc, _) = acc.as_chunks_mut::<LANES>();
                 let acc: &mut [Block; GROUP] = acc.try_into().unwrap();
-                group_sums_into::<F>(col, terms, sines, spread, acc);
+                group_sums::<F>(col, |t| terms[t] * spread * GROUP, sines, acc);
             }
             zeros.fill(0.0);
             // Block by block (one wide store of four gathered values, not
@@ -406,7 +406,8 @@ impl ContactBasis {
                 unsafe { column_avx2(col, sines, spread, &mut out[b..], w, np) };
                 continue;
             }
-            let acc = group_sums::<F>(col, sines, spread);
+            let mut acc = [[0.0; LANES]; GROUP];
+            group_sums::<F>(col, |t| t * spread * GROUP, sines, &mut acc);
             for p in 0..np {
                 out[p * w + b] = acc[p];
             }
@@ -471,7 +472,7 @@ impl ContactBasis {
     /// cos((m + n)θ))), each mode's products taken over its nonzero terms
     /// only (a symmetric layout's or equal spans' modes have a few: the
     /// long section's at M = 1500 about 75); the series is evaluated at the
-    /// grid's nodes by [`grid_max`].
+    /// grid's nodes by `grid_max`.
     pub fn max_sum_of_squares(&self, amplitudes: &DMatrix<f64>) -> f64 {
         let mt = self.m_terms;
         let mut a = vec![0.0; 2 * mt + 1];

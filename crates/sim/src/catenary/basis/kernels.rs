@@ -118,39 +118,20 @@ pub(super) unsafe fn sines_avx2<const N: usize>(
     }
 }
 
-/// One block column of coefficients at [`GROUP`] points: `acc[p] = Σ_t
-/// col[t]·sines[t·stride·GROUP + p]`, t ascending (the AVX2 kernel where
-/// `F` is fused).
+/// One block column of coefficients at [`GROUP`] points, into `out`:
+/// `out[p] = Σ_t col[t]·sines[row(t) + p]`, t ascending (`row`
+/// increasing: term t's sines, `t·stride·GROUP` for the whole sums, a
+/// support's term's for [`super::SupportLayout`]); the AVX2 kernel where
+/// `F` is fused. A column of no terms (a messenger mode's where the wires
+/// are not coupled) sums to zeros.
 #[inline(always)]
-pub(super) fn group_sums<F: MulAdd>(col: &[Block], sines: &[f64], stride: usize) -> [Block; GROUP] {
-    let mut acc = [[0.0; LANES]; GROUP];
-    #[cfg(target_arch = "x86_64")]
-    if F::FUSED {
-        // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
-        // (crate::arith).
-        unsafe { column_avx2(col, sines, stride, &mut acc, 1, GROUP) };
-        return acc;
-    }
-    column::<F>(col, |t| t * stride * GROUP, sines, &mut acc);
-    acc
-}
-
-/// [`group_sums`] over the terms `terms` (ascending, one per coefficient
-/// of `col`), into `out`: `out[p] = Σ_t col[t]·sines[terms[t]·spread·GROUP
-/// + p]`.
-#[inline(always)]
-pub(super) fn group_sums_into<F: MulAdd>(
+pub(super) fn group_sums<F: MulAdd>(
     col: &[Block],
-    terms: &[usize],
+    row: impl Fn(usize) -> usize,
     sines: &[f64],
-    spread: usize,
     out: &mut [Block; GROUP],
 ) {
-    assert_eq!(col.len(), terms.len());
-    // (A column of no terms, e.g. a messenger mode's where the wires are
-    // not coupled, sums to zeros; the kernel below writes nothing then.)
     *out = [[0.0; LANES]; GROUP];
-    let row = |t: usize| terms[t] * spread * GROUP;
     #[cfg(target_arch = "x86_64")]
     if F::FUSED && !col.is_empty() {
         // SAFETY: `Fused` runs only where the processor has AVX2 and FMA
